@@ -1,0 +1,27 @@
+/* Per-frame parameters shared by the host and the view-sort / render kernels.
+   All scalars are 32-bit so the struct has one layout in both languages;
+   the real-typed geometry travels in separate buffers. */
+#ifndef GRIDLIGHT_FRAME_H
+#define GRIDLIGHT_FRAME_H
+#include "types.h"
+
+#define GL_MAX_TF_POINTS 64
+
+typedef struct {
+  gl_i32 width, height;   /* image in pixels */
+  gl_i32 tile;            /* tile side in pixels */
+  gl_i32 tiles_x, tiles_y;
+  gl_i32 spp_side;        /* sqrt(samples_per_pixel) */
+  gl_i32 perspective;     /* 0 orthographic, 1 perspective */
+  gl_i32 n_blocks;
+  gl_i32 n_color, n_opacity; /* transfer-function points */
+  gl_i32 capacity;        /* intersection-list entries per sample */
+  gl_i32 n_walls;
+  float termination;
+  float inv_unit_distance;
+  float range0, inv_range; /* u = (s - range0) * inv_range */
+  float persp_w, persp_h;  /* perspective: width' and h' of SPEC 4 */
+  float pad0, pad1, pad2, pad3;
+} GlFrame;
+
+#endif

@@ -1,0 +1,49 @@
+#include "test_util.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+namespace gridlight::test {
+namespace fs = std::filesystem;
+
+std::string shared_path(const std::string& rel) { return std::string(GRIDLIGHT_SHARED_DIR) + "/" + rel; }
+
+bool shared_available() { return fs::exists(shared_path("data/plot3d/bluntfinxyz.bin")); }
+
+namespace {
+struct TempRoot {
+  std::string path;
+  TempRoot() {
+    path = (fs::temp_directory_path() / ("gridlight_test_" + std::to_string(getpid()))).string();
+    fs::create_directories(path);
+  }
+  ~TempRoot() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+}  // namespace
+
+std::string temp_dir() {
+  static TempRoot root;
+  static int counter = 0;
+  std::string d = root.path + "/" + std::to_string(counter++);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_file(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out << bytes;
+}
+}  // namespace gridlight::test
