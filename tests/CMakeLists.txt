@@ -6,6 +6,10 @@ get_filename_component(GRIDLIGHT_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLU
 
 foreach(area io host kernels)
   file(GLOB area_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(area STREQUAL "kernels")
+    file(GLOB ref_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/reference/*.cpp)
+    list(APPEND area_sources ${ref_sources})
+  endif()
   if(area_sources)
     add_executable(test_${area} ${area_sources} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp)
     target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,294 @@
+#include "io/image_io.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <unistd.h>
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <png.h>
+
+#include "io/error.h"
+
+namespace gridlight {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Larger images than this are refused on read (a damaged header would
+// otherwise ask for an absurd allocation); the scene allows at most 2^28.
+constexpr int64_t kMaxPixels = int64_t(1) << 28;
+
+[[noreturn]] void fail(const std::string& path, const std::string& problem) {
+  throw InputError(path + ": " + problem);
+}
+
+// The target's directory must exist; the temporary file lives beside the
+// target so that the final rename never crosses file systems.
+std::string temp_path_for(const std::string& path) {
+  std::error_code ec;
+  fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    fail(path, "cannot write: directory '" + parent.string() + "' does not exist");
+  if (fs::is_directory(path, ec)) fail(path, "cannot write: it is a directory");
+  return path + ".tmp-" + std::to_string(getpid());
+}
+
+void remove_quietly(const std::string& path) {
+  std::error_code ec;
+  fs::remove(path, ec);
+}
+
+void commit(const std::string& tmp, const std::string& path) {
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    int err = errno;
+    remove_quietly(tmp);
+    fail(path, std::string("cannot write: renaming the temporary file failed (") + std::strerror(err) + ")");
+  }
+}
+
+void check_image(const std::string& path, const Image& im) {
+  if (im.width < 1 || im.height < 1 || int64_t(im.width) * im.height > kMaxPixels)
+    fail(path, "cannot write: image size " + std::to_string(im.width) + " x " + std::to_string(im.height) +
+                   " is empty or too large");
+  const size_t pixels = size_t(im.width) * size_t(im.height);
+  if (im.rgba.size() != 4 * pixels)
+    fail(path, "cannot write: image holds " + std::to_string(im.rgba.size()) + " RGBA values, expected 4 x " +
+                   std::to_string(pixels));
+  if (!im.z.empty() && im.z.size() != pixels)
+    fail(path, "cannot write: Z holds " + std::to_string(im.z.size()) + " values, expected " + std::to_string(pixels));
+  if (!im.n.empty() && im.n.size() != pixels)
+    fail(path, "cannot write: N holds " + std::to_string(im.n.size()) + " values, expected " + std::to_string(pixels));
+}
+
+// ---------------------------------------------------------------------------
+// libpng reports errors by longjmp; the functions below keep every C++
+// object with a destructor outside the frame that calls setjmp.
+
+struct PngError {
+  char message[256] = "unknown libpng error";
+};
+
+void png_error_handler(png_structp png, png_const_charp message) {
+  auto* e = static_cast<PngError*>(png_get_error_ptr(png));
+  std::snprintf(e->message, sizeof e->message, "%s", message);
+  png_longjmp(png, 1);
+}
+
+void png_warning_handler(png_structp, png_const_charp) {}
+
+bool png_write_rows(FILE* fp, int width, int height, const unsigned char* rgb, PngError* err) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, err, png_error_handler, png_warning_handler);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_write_struct(&png, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_init_io(png, fp);
+  png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  for (int y = 0; y < height; ++y) png_write_row(png, rgb + size_t(y) * size_t(width) * 3);
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+struct PngRead {
+  PngError err;
+  png_uint_32 width = 0, height = 0;
+  std::vector<unsigned char>* rgb = nullptr;    // owned by the caller
+  std::vector<png_bytep>* rows = nullptr;       // owned by the caller
+};
+
+bool png_read_rows(FILE* fp, PngRead* r) {
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &r->err, png_error_handler, png_warning_handler);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_init_io(png, fp);
+  png_set_sig_bytes(png, 8);
+  png_read_info(png, info);
+  r->width = png_get_image_width(png, info);
+  r->height = png_get_image_height(png, info);
+  if (r->width == 0 || r->height == 0 || int64_t(r->width) * r->height > kMaxPixels) {
+    std::snprintf(r->err.message, sizeof r->err.message, "image size %ux%u is empty or too large",
+                  unsigned(r->width), unsigned(r->height));
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  // Whatever the file holds, hand back 8-bit RGB (values unchanged: no gamma).
+  png_set_expand(png);
+  png_set_strip_16(png);
+  png_set_strip_alpha(png);
+  png_set_gray_to_rgb(png);
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  if (png_get_rowbytes(png, info) != size_t(r->width) * 3) {
+    std::snprintf(r->err.message, sizeof r->err.message, "unsupported PNG pixel layout");
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  r->rgb->assign(size_t(r->width) * r->height * 3, 0);
+  r->rows->resize(r->height);
+  for (png_uint_32 y = 0; y < r->height; ++y) (*r->rows)[y] = r->rgb->data() + size_t(y) * r->width * 3;
+  png_read_image(png, r->rows->data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+
+void write_exr(const std::string& path, const Image& im) {
+  check_image(path, im);
+  const std::string tmp = temp_path_for(path);
+  const int w = im.width, h = im.height;
+  try {
+    Imf::Header header(w, h);
+    Imf::FrameBuffer fb;
+    char* rgba = reinterpret_cast<char*>(const_cast<float*>(im.rgba.data()));
+    const char* names[4] = {"R", "G", "B", "A"};
+    for (int c = 0; c < 4; ++c) {
+      header.channels().insert(names[c], Imf::Channel(Imf::FLOAT));
+      fb.insert(names[c], Imf::Slice(Imf::FLOAT, rgba + c * sizeof(float), 4 * sizeof(float),
+                                     size_t(w) * 4 * sizeof(float)));
+    }
+    auto extra = [&](const char* name, const std::vector<float>& v) {
+      if (v.empty()) return;
+      header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+      fb.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(v.data())), sizeof(float),
+                                 size_t(w) * sizeof(float)));
+    };
+    extra("Z", im.z);
+    extra("N", im.n);
+    Imf::OutputFile file(tmp.c_str(), header);
+    file.setFrameBuffer(fb);
+    file.writePixels(h);
+  } catch (const std::exception& e) {
+    remove_quietly(tmp);
+    fail(path, std::string("cannot write OpenEXR: ") + e.what());
+  }
+  commit(tmp, path);
+}
+
+Image read_exr(const std::string& path) {
+  Image im;
+  try {
+    Imf::InputFile file(path.c_str());
+    const Imath::Box2i dw = file.header().dataWindow();
+    const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, h = int64_t(dw.max.y) - dw.min.y + 1;
+    if (w < 1 || h < 1 || w * h > kMaxPixels)
+      fail(path, "OpenEXR data window " + std::to_string(w) + " x " + std::to_string(h) + " is empty or too large");
+    im.width = int(w), im.height = int(h);
+    const Imf::ChannelList& channels = file.header().channels();
+    for (const char* c : {"R", "G", "B"})
+      if (!channels.findChannel(c)) fail(path, std::string("OpenEXR file has no channel ") + c);
+    const size_t pixels = size_t(w) * size_t(h);
+    im.rgba.assign(4 * pixels, 0.0f);
+    Imf::FrameBuffer fb;
+    const char* names[4] = {"R", "G", "B", "A"};
+    for (int c = 0; c < 4; ++c)
+      fb.insert(names[c], Imf::Slice::Make(Imf::FLOAT, im.rgba.data() + c, dw, 4 * sizeof(float),
+                                           size_t(w) * 4 * sizeof(float), 1, 1, c == 3 ? 1.0 : 0.0));
+    auto extra = [&](const char* name, std::vector<float>& v) {
+      if (!channels.findChannel(name)) return;
+      v.assign(pixels, 0.0f);
+      fb.insert(name, Imf::Slice::Make(Imf::FLOAT, v.data(), dw, sizeof(float), size_t(w) * sizeof(float)));
+    };
+    extra("Z", im.z);
+    extra("N", im.n);
+    file.setFrameBuffer(fb);
+    file.readPixels(dw.min.y, dw.max.y);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    fail(path, std::string("cannot read OpenEXR: ") + e.what());
+  }
+  return im;
+}
+
+std::vector<unsigned char> png_bytes_rgb(const Image& im, const std::array<double, 3>& background) {
+  const size_t pixels = size_t(std::max(im.width, 0)) * size_t(std::max(im.height, 0));
+  if (im.rgba.size() != 4 * pixels)
+    throw InputError("PNG: image holds " + std::to_string(im.rgba.size()) + " RGBA values, expected 4 x " +
+                     std::to_string(pixels));
+  std::vector<unsigned char> out(3 * pixels);
+  for (size_t p = 0; p < pixels; ++p) {
+    const double t = 1.0 - double(im.rgba[4 * p + 3]);
+    for (int c = 0; c < 3; ++c) {
+      double v = double(im.rgba[4 * p + c]) + t * background[c];
+      v = v > 0 ? (v < 1 ? v : 1) : 0;  // NaN becomes 0
+      out[3 * p + c] = static_cast<unsigned char>(std::floor(v * 255 + 0.5));
+    }
+  }
+  return out;
+}
+
+void write_png(const std::string& path, const Image& im, const std::array<double, 3>& background) {
+  const std::vector<unsigned char> rgb = png_bytes_rgb(im, background);
+  if (im.width < 1 || im.height < 1) fail(path, "cannot write: image is empty");
+  const std::string tmp = temp_path_for(path);
+  FILE* fp = std::fopen(tmp.c_str(), "wb");
+  if (!fp) fail(path, std::string("cannot write: ") + std::strerror(errno));
+  PngError err;
+  bool ok = png_write_rows(fp, im.width, im.height, rgb.data(), &err);
+  if (ok && (std::fflush(fp) != 0 || std::ferror(fp))) {
+    ok = false;
+    std::snprintf(err.message, sizeof err.message, "%s", std::strerror(errno));
+  }
+  if (std::fclose(fp) != 0 && ok) {
+    ok = false;
+    std::snprintf(err.message, sizeof err.message, "%s", std::strerror(errno));
+  }
+  if (!ok) {
+    remove_quietly(tmp);
+    fail(path, std::string("cannot write PNG: ") + err.message);
+  }
+  commit(tmp, path);
+}
+
+std::vector<unsigned char> read_png_rgb(const std::string& path, int* width, int* height) {
+  FILE* fp = std::fopen(path.c_str(), "rb");
+  if (!fp) fail(path, std::string("cannot open PNG: ") + std::strerror(errno));
+  unsigned char sig[8] = {};
+  if (std::fread(sig, 1, 8, fp) != 8 || png_sig_cmp(sig, 0, 8) != 0) {
+    std::fclose(fp);
+    fail(path, "not a PNG file");
+  }
+  std::vector<unsigned char> rgb;
+  std::vector<png_bytep> rows;
+  PngRead r;
+  r.rgb = &rgb;
+  r.rows = &rows;
+  bool ok = png_read_rows(fp, &r);
+  std::fclose(fp);
+  if (!ok) fail(path, std::string("cannot read PNG: ") + r.err.message);
+  if (width) *width = int(r.width);
+  if (height) *height = int(r.height);
+  return rgb;
+}
+
+}  // namespace gridlight

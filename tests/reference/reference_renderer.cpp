@@ -1,0 +1,393 @@
+#include "reference/reference_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace gridlight::reference {
+namespace {
+
+struct V3 {
+  double x = 0, y = 0, z = 0;
+};
+V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+V3 unit(V3 a) { return (1.0 / std::sqrt(dot(a, a))) * a; }
+
+struct RefFace {
+  uint32_t n[4];  // global node ids, cyclic
+  int block;
+  int kind;       // 1 internal, 2 external, 3 wall
+  int wall;       // index into scene.walls, or -1
+  uint64_t index; // SPEC 6 face index
+};
+
+struct Hit {
+  double t, s;
+  int block, kind, wall;
+  uint64_t face;
+  int tri;
+  V3 normal;
+};
+
+// Faces of all blocks in SPEC 6 order, with kinds from live cells (SPEC 2)
+// and walls from the scene (SPEC 3).
+std::vector<RefFace> build_faces(const Scene& scene, const StructuredGrid& grid) {
+  std::vector<RefFace> faces;
+  uint32_t node_base = 0;
+  uint64_t face_index = 0;
+  for (size_t b = 0; b < grid.blocks.size(); ++b) {
+    const StructuredBlock& B = grid.blocks[b];
+    const int ni = B.ni, nj = B.nj, nk = B.nk;
+    auto node = [&](int i, int j, int k) { return uint32_t(i + ni * (j + nj * k)); };
+    auto cell_live = [&](int i, int j, int k) {
+      if (i < 0 || j < 0 || k < 0 || i >= ni - 1 || j >= nj - 1 || k >= nk - 1) return false;
+      for (int c = 0; c < 8; ++c)
+        if (!B.live(node(i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2)))) return false;
+      return true;
+    };
+    for (int family = 0; family < 3; ++family) {
+      const int ei = family == 0 ? ni : ni - 1, ej = family == 1 ? nj : nj - 1, ek = family == 2 ? nk : nk - 1;
+      for (int k = 0; k < ek; ++k)
+        for (int j = 0; j < ej; ++j)
+          for (int i = 0; i < ei; ++i, ++face_index) {
+            int a[3] = {i, j, k};
+            int lo[3] = {i, j, k};
+            lo[family] -= 1;
+            const int live = int(cell_live(lo[0], lo[1], lo[2])) + int(cell_live(a[0], a[1], a[2]));
+            if (live == 0) continue;
+            // In-plane axes p < q.
+            const int p = family == 0 ? 1 : 0, q = family == 2 ? 1 : 2;
+            int c1[3] = {i, j, k}, c2[3] = {i, j, k}, c3[3] = {i, j, k};
+            c1[p] += 1;
+            c2[p] += 1;
+            c2[q] += 1;
+            c3[q] += 1;
+            RefFace f;
+            f.n[0] = node_base + node(i, j, k);
+            f.n[1] = node_base + node(c1[0], c1[1], c1[2]);
+            f.n[2] = node_base + node(c2[0], c2[1], c2[2]);
+            f.n[3] = node_base + node(c3[0], c3[1], c3[2]);
+            f.block = int(b);
+            f.kind = live == 2 ? 1 : 2;
+            f.wall = -1;
+            f.index = face_index;
+            if (f.kind == 2) {
+              for (size_t w = 0; w < scene.walls.size() && f.wall < 0; ++w) {
+                const WallSpec& ws = scene.walls[w];
+                if (ws.block != int(b)) continue;
+                const int axis = ws.surface[0] - 'i';
+                const bool mx = ws.surface[1] == 'm' && ws.surface[2] == 'a';
+                if (axis != family) continue;
+                const int plane = axis == 0 ? i : axis == 1 ? j : k;
+                const int want = mx ? (axis == 0 ? ni : axis == 1 ? nj : nk) - 1 : 0;
+                if (plane != want) continue;
+                bool inside = true;
+                const int* corners[4] = {a, c1, c2, c3};
+                for (const int* c : corners) {
+                  if (ws.has_i && (c[0] < ws.i[0] || c[0] > ws.i[1])) inside = false;
+                  if (ws.has_j && (c[1] < ws.j[0] || c[1] > ws.j[1])) inside = false;
+                  if (ws.has_k && (c[2] < ws.k[0] || c[2] > ws.k[1])) inside = false;
+                }
+                if (inside) {
+                  f.kind = 3;
+                  f.wall = int(w);
+                }
+              }
+            }
+            faces.push_back(f);
+          }
+    }
+    node_base += uint32_t(B.node_count());
+  }
+  return faces;
+}
+
+double tf_value(const std::vector<double>& us, const std::vector<double>& vs, double u) {
+  // Piecewise linear, constant beyond the ends; at a step the later point wins.
+  if (u < us.front()) return vs.front();
+  size_t i = 0;
+  for (size_t k = 0; k < us.size(); ++k)
+    if (us[k] <= u) i = k;
+  if (i + 1 == us.size()) return vs[i];
+  return vs[i] + (u - us[i]) / (us[i + 1] - us[i]) * (vs[i + 1] - vs[i]);
+}
+
+}  // namespace
+
+Image render_reference(const Scene& scene, const StructuredGrid& grid, const std::vector<std::vector<double>>& scalar,
+                       ReferenceStats* stats) {
+  // Nodes, live bounds.
+  std::vector<V3> pos;
+  std::vector<double> sval;
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  double smin = 1e300, smax = -1e300;
+  for (size_t b = 0; b < grid.blocks.size(); ++b) {
+    const StructuredBlock& B = grid.blocks[b];
+    for (int64_t n = 0; n < B.node_count(); ++n) {
+      V3 p{B.x[size_t(n)], B.y[size_t(n)], B.z[size_t(n)]};
+      pos.push_back(p);
+      sval.push_back(scalar[b][size_t(n)]);
+      if (!B.live(n)) continue;
+      const double c[3] = {p.x, p.y, p.z};
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], c[a]);
+        hi[a] = std::max(hi[a], c[a]);
+      }
+      smin = std::min(smin, scalar[b][size_t(n)]);
+      smax = std::max(smax, scalar[b][size_t(n)]);
+    }
+  }
+  const V3 centre{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
+  const V3 extent{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
+  const double diag = std::sqrt(dot(extent, extent));
+
+  // Camera (SPEC 3 automatic camera, SPEC 4 basis).
+  const CameraSpec& cs = scene.camera;
+  V3 eye, focal;
+  if (!cs.has_position && !cs.has_focal_point) {
+    focal = centre;
+    eye = centre + V3{0, 0, 2 * diag};
+  } else {
+    eye = {cs.position[0], cs.position[1], cs.position[2]};
+    focal = {cs.focal_point[0], cs.focal_point[1], cs.focal_point[2]};
+  }
+  const double scale = cs.parallel_scale_auto ? 1.05 * 0.5 * std::max(extent.x, extent.y) : cs.parallel_scale;
+  const V3 w = unit(eye - focal);
+  const V3 u = unit(cross({cs.view_up[0], cs.view_up[1], cs.view_up[2]}, w));
+  const V3 v = cross(w, u);
+  const int W = scene.image.width, H = scene.image.height;
+  const int q = int(std::lround(std::sqrt(double(scene.image.samples_per_pixel))));
+  const double h = 2 * scale, width = h * W / H;
+  const double hp = 2 * std::tan(cs.view_angle * M_PI / 360), wp = hp * W / H;
+
+  // Transfer function.
+  const auto& tf = scene.transfer_function;
+  const double r0 = tf.range_auto ? smin : tf.range[0], r1 = tf.range_auto ? smax : tf.range[1];
+  const double ud = tf.unit_distance_auto ? diag / 100 : tf.unit_distance;
+  std::vector<double> cu, cr, cg, cb, ou, oa;
+  for (auto& p : tf.color) {
+    cu.push_back(p[0]);
+    cr.push_back(p[1]);
+    cg.push_back(p[2]);
+    cb.push_back(p[3]);
+  }
+  for (auto& p : tf.opacity) {
+    ou.push_back(p[0]);
+    oa.push_back(p[1]);
+  }
+  auto lookup = [&](double s, double* rho, double c[3]) {
+    const double uu = r1 > r0 ? std::clamp((s - r0) / (r1 - r0), 0.0, 1.0) : 0.0;
+    const double a = tf_value(ou, oa, uu);
+    *rho = -std::log(1 - std::min(a, 1 - 1e-6)) / ud;
+    c[0] = tf_value(cu, cr, uu);
+    c[1] = tf_value(cu, cg, uu);
+    c[2] = tf_value(cu, cb, uu);
+  };
+
+  std::vector<RefFace> faces = build_faces(scene, grid);
+  const int SW = W * q, SH = H * q;
+  std::vector<std::vector<Hit>> hits(size_t(SW) * SH);
+
+  // Sample ray of sample (sx, sy): sx = i*q + m, sy = j*q + n.
+  auto sample_xy = [&](int sx, int sy, double* x, double* y) {
+    *x = (sx + 0.5) / q / W - 0.5;
+    *y = 0.5 - (sy + 0.5) / q / H;
+  };
+  auto ray = [&](int sx, int sy, V3* o, V3* d) {
+    double x, y;
+    sample_xy(sx, sy, &x, &y);
+    if (cs.perspective) {
+      *o = eye;
+      *d = unit((-1.0) * w + (x * wp) * u + (y * hp) * v);
+    } else {
+      *o = eye + (x * width) * u + (y * h) * v;
+      *d = (-1.0) * w;
+    }
+  };
+
+  for (const RefFace& f : faces) {
+    for (int tri = 0; tri < 2; ++tri) {
+      uint32_t id[3] = {f.n[0], f.n[tri == 0 ? 1 : 2], f.n[tri == 0 ? 2 : 3]};
+      std::sort(id, id + 3);  // vertices in ascending global index
+      const V3 P[3] = {pos[id[0]], pos[id[1]], pos[id[2]]};
+      // Image-plane coordinates (x right, y up) in units of the plane.
+      double X[3], Y[3], Zc[3];
+      V3 Cc[3];
+      for (int c = 0; c < 3; ++c) {
+        const V3 r = P[c] - eye;
+        Cc[c] = {dot(r, u), dot(r, v), dot(r, w)};
+        X[c] = Cc[c].x;
+        Y[c] = Cc[c].y;
+        Zc[c] = Cc[c].z;
+      }
+      // Samples to test: the projected box (with a margin) or, when a
+      // perspective triangle straddles the eye plane, every sample.
+      int sx0 = 0, sx1 = SW - 1, sy0 = 0, sy1 = SH - 1;
+      bool all = false;
+      double px[3], py[3];
+      for (int c = 0; c < 3; ++c) {
+        if (cs.perspective) {
+          if (Zc[c] == 0) all = true;
+          px[c] = (X[c] / -Zc[c] / wp + 0.5) * SW;
+          py[c] = (0.5 - Y[c] / -Zc[c] / hp) * SH;
+        } else {
+          px[c] = (X[c] / width + 0.5) * SW;
+          py[c] = (0.5 - Y[c] / h) * SH;
+        }
+      }
+      if (cs.perspective && !((Zc[0] < 0 && Zc[1] < 0 && Zc[2] < 0) || (Zc[0] > 0 && Zc[1] > 0 && Zc[2] > 0)))
+        all = true;
+      if (!all) {
+        sx0 = std::max(0, int(std::floor(std::min({px[0], px[1], px[2]}))) - 2);
+        sx1 = std::min(SW - 1, int(std::ceil(std::max({px[0], px[1], px[2]}))) + 2);
+        sy0 = std::max(0, int(std::floor(std::min({py[0], py[1], py[2]}))) - 2);
+        sy1 = std::min(SH - 1, int(std::ceil(std::max({py[0], py[1], py[2]}))) + 2);
+      }
+      const V3 n3 = cross(P[1] - P[0], P[2] - P[0]);
+      for (int sy = sy0; sy <= sy1; ++sy)
+        for (int sx = sx0; sx <= sx1; ++sx) {
+          double x, y;
+          sample_xy(sx, sy, &x, &y);
+          // Edge values in canonical order (lower index first).
+          const int ea[3] = {0, 1, 0}, eb[3] = {1, 2, 2};
+          double e[3];
+          double gdx[3], gdy[3];  // direction of each canonical edge in the image
+          for (int k = 0; k < 3; ++k) {
+            const int a = ea[k], b = eb[k];
+            if (cs.perspective) {
+              const V3 d{x * wp, y * hp, -1};
+              e[k] = dot(cross(Cc[a], Cc[b]), d);
+              // gradient of e wrt (x, y) is (n.x wp, n.y hp) = (-dy, dx) of the edge direction
+              const V3 nn = cross(Cc[a], Cc[b]);
+              gdx[k] = nn.y * hp;
+              gdy[k] = -nn.x * wp;
+            } else {
+              const double sxp = x * width, syp = y * h;
+              e[k] = (X[b] - X[a]) * (syp - Y[a]) - (Y[b] - Y[a]) * (sxp - X[a]);
+              gdx[k] = X[b] - X[a];
+              gdy[k] = Y[b] - Y[a];
+            }
+          }
+          // Counter-clockwise run a->b->c->a: edge (a, c) runs backwards.
+          double det;
+          if (cs.perspective) det = dot(cross(Cc[0], Cc[1]), Cc[2]);
+          else det = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
+          if (det == 0) continue;  // edge-on
+          const double sg = det > 0 ? 1 : -1;
+          const double run[3] = {sg, sg, -sg};
+          auto covered = [&](double side) {
+            for (int k = 0; k < 3; ++k) {
+              const double val = side * run[k] * e[k];
+              const double dx = side * run[k] * gdx[k], dy = side * run[k] * gdy[k];
+              if (val > 0) continue;
+              if (val == 0 && (dy < 0 || (dy == 0 && dx < 0))) continue;
+              return false;
+            }
+            return true;
+          };
+          const bool front = covered(1);
+          const bool back = cs.perspective && covered(-1);
+          if (!front && !back) continue;
+          V3 o, d;
+          ray(sx, sy, &o, &d);
+          const double denom = dot(n3, d);
+          if (denom == 0) continue;
+          const double t = dot(n3, P[0] - o) / denom;
+          const V3 X3 = o + t * d;
+          // Barycentric coordinates on the 3D triangle.
+          const double A = dot(n3, n3);
+          const double b0 = dot(cross(P[1] - X3, P[2] - X3), n3) / A;
+          const double b1 = dot(cross(P[2] - X3, P[0] - X3), n3) / A;
+          const double b2 = 1 - b0 - b1;
+          Hit hit;
+          hit.t = t;
+          hit.s = b0 * sval[id[0]] + b1 * sval[id[1]] + b2 * sval[id[2]];
+          hit.block = f.block;
+          hit.kind = f.kind;
+          hit.wall = f.wall;
+          hit.face = f.index;
+          hit.tri = tri;
+          hit.normal = unit(n3);
+          hits[size_t(sy) * SW + sx].push_back(hit);
+        }
+    }
+  }
+
+  Image img;
+  img.width = W;
+  img.height = H;
+  img.rgba.assign(size_t(W) * H * 4, 0.0f);
+  img.z.assign(size_t(W) * H, std::numeric_limits<float>::infinity());
+  img.n.assign(size_t(W) * H, 0.0f);
+  const size_t nblocks = grid.blocks.size();
+  for (int sy = 0; sy < SH; ++sy)
+    for (int sx = 0; sx < SW; ++sx) {
+      std::vector<Hit>& hs = hits[size_t(sy) * SW + sx];
+      std::sort(hs.begin(), hs.end(), [](const Hit& a, const Hit& b) {
+        if (a.t != b.t) return a.t < b.t;
+        if ((a.kind == 3) != (b.kind == 3)) return a.kind == 3;
+        if (a.face != b.face) return a.face < b.face;
+        return a.tri < b.tri;
+      });
+      V3 o, d;
+      ray(sx, sy, &o, &d);
+      std::vector<int> parity(nblocks, 0);
+      int odd = 0;
+      double T = 1, C[3] = {0, 0, 0}, z = std::numeric_limits<double>::infinity();
+      bool stopped = false;
+      int ncross = 0;
+      int external = 0;
+      for (size_t k = 0; k < hs.size(); ++k) {
+        const Hit& cur = hs[k];
+        if (!stopped && k > 0 && odd > 0 && cur.t > 0) {
+          const Hit& prev = hs[k - 1];
+          double t0 = prev.t, s0 = prev.s;
+          if (t0 < 0) {
+            s0 = prev.s + (cur.s - prev.s) * (0 - prev.t) / (cur.t - prev.t);
+            t0 = 0;
+          }
+          const double len = cur.t - t0;
+          if (len > 0) {
+            double rho0, rho1, c0[3], c1[3];
+            lookup(s0, &rho0, c0);
+            lookup(cur.s, &rho1, c1);
+            const double alpha = 1 - std::exp(-(rho0 + rho1) / 2 * len);
+            for (int ch = 0; ch < 3; ++ch) C[ch] += T * (c0[ch] + c1[ch]) / 2 * alpha;
+            T *= 1 - alpha;
+            z = std::min(z, t0);
+            if (1 - T >= scene.render.termination) stopped = true;
+          }
+        }
+        if (!stopped && cur.kind == 3 && cur.t > 0) {
+          const double shade = 0.2 + 0.8 * std::fabs(dot(cur.normal, d));
+          for (int ch = 0; ch < 3; ++ch) C[ch] += T * scene.walls[size_t(cur.wall)].color[size_t(ch)] * shade;
+          T = 0;
+          z = std::min(z, cur.t);
+          stopped = true;
+        }
+        if (cur.kind >= 2) {
+          parity[size_t(cur.block)] ^= 1;
+          odd += parity[size_t(cur.block)] ? 1 : -1;
+          ++external;
+        }
+        if (cur.t > 0) ++ncross;
+      }
+      if (stats) {
+        stats->crossings += hs.size();
+        if (external % 2) stats->odd_samples++;
+      }
+      const size_t pix = size_t(sy / q) * W + size_t(sx / q);
+      const double inv = 1.0 / (q * q);
+      for (int ch = 0; ch < 3; ++ch) img.rgba[4 * pix + size_t(ch)] += float(C[ch] * inv);
+      img.rgba[4 * pix + 3] += float((1 - T) * inv);
+      img.z[pix] = std::min(img.z[pix], float(z));
+      img.n[pix] += float(ncross * inv);
+    }
+  return img;
+}
+
+}  // namespace gridlight::reference
