@@ -1,6 +1,7 @@
 // gridlight: the command-line front end. Only this file decides exit codes.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -42,6 +43,7 @@ const char* kMainHelp =
     "  info GRID [SOLUTION]      describe a Plot3D grid and its solution (or 'demo')\n"
     "  devices                   list OpenCL devices\n"
     "  demo --write DIR          write the built-in demo dataset as Plot3D plus a scene\n"
+    "  bench SCENE [--repeat N]  time N frames after a warm-up: median per phase, peak memory\n"
     "\n"
     "Run 'gridlight COMMAND --help' for a command's options.\n"
     "Exit codes: 0 success, 1 bad input (file, scene key or value), 2 bad command line,\n"
@@ -81,6 +83,15 @@ const char* kDemoHelp =
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// A scene file, or the word "demo" for the built-in demo scene.
+Scene load_scene_or_demo(const std::string& path, const std::vector<std::string>& sets) {
+  if (path != "demo") return load_scene(path, sets);
+  nlohmann::json j = demo_scene_json(kBuiltinDemo, "");
+  j["data"].erase("solution");
+  for (auto& s : sets) apply_override(j, s);
+  return parse_scene(j, "");
+}
 
 bool has_help(const std::vector<std::string>& args) {
   for (auto& a : args)
@@ -238,6 +249,79 @@ int cmd_info(const std::vector<std::string>& args) {
   return kOk;
 }
 
+const char* kBenchHelp =
+    "usage: gridlight bench SCENE [--repeat N] [--set KEY.PATH=VALUE ...] [--device N] [--json FILE]\n"
+    "\n"
+    "Sets the grid up once, renders one warm-up frame, then N frames (default 7), and prints\n"
+    "the median time of each phase, the whole frame, and the process's peak resident memory.\n";
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+long peak_rss_kib() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::atol(line.c_str() + 6);
+  return -1;
+}
+
+int cmd_bench(const std::vector<std::string>& args) {
+  if (has_help(args)) {
+    std::cout << kBenchHelp;
+    return kOk;
+  }
+  std::string scene_path, json_out;
+  std::vector<std::string> sets;
+  int repeat = 7, device = -1;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--repeat") repeat = std::max(1, std::atoi(need_value(args, i).c_str()));
+    else if (a == "--set") sets.push_back(need_value(args, i));
+    else if (a == "--device") device = parse_device(need_value(args, i));
+    else if (a == "--json") json_out = need_value(args, i);
+    else if (!a.empty() && a[0] == '-') throw UsageError("bench: unknown option " + a);
+    else scene_path = a;
+  }
+  if (scene_path.empty()) throw UsageError("bench needs a SCENE file (or 'demo')");
+  Scene scene = load_scene_or_demo(scene_path, sets);
+  SceneData data = load_scene_data(scene);
+  ClRuntime rt(device);
+  Renderer renderer(rt, scene, data);
+  RenderResult warm = renderer.render();
+  std::map<std::string, std::vector<double>> times;
+  for (int r = 0; r < repeat; ++r) {
+    RenderResult res = renderer.render();
+    const RenderStats& s = res.stats;
+    times["transform"].push_back(s.t_transform);
+    times["view_sort"].push_back(s.t_sort_count + s.t_sort_allocate + s.t_sort_fill);
+    times["task_order"].push_back(s.t_task_order);
+    times["render"].push_back(s.t_render);
+    times["frame"].push_back(s.t_total);
+  }
+  nlohmann::json j;
+  j["scene"] = scene_path;
+  j["overrides"] = sets;
+  j["device"] = rt.info().name + " (" + rt.info().platform + ", " + rt.info().driver + ")";
+  j["repeat"] = repeat;
+  j["prepare_ms"] = warm.stats.t_prepare;
+  for (auto& [k, v] : times) j["median_ms"][k] = median(v);
+  j["peak_rss_mib"] = double(peak_rss_kib()) / 1024.0;
+  j["image"] = std::to_string(scene.image.width) + "x" + std::to_string(scene.image.height);
+  j["faces_in_image"] = warm.stats.faces_in_image;
+  j["face_references"] = warm.stats.face_references;
+  j["depth_complexity"] = warm.stats.depth_complexity;
+  std::cout << j.dump(2) << "\n";
+  if (!json_out.empty()) {
+    std::ofstream out(json_out);
+    out << j.dump(2) << "\n";
+  }
+  return kOk;
+}
+
 int cmd_demo(const std::vector<std::string>& args) {
   if (has_help(args)) {
     std::cout << kDemoHelp;
@@ -311,15 +395,7 @@ int cmd_render(const std::vector<std::string>& args) {
   }
   if (scene_path.empty()) throw UsageError("render needs a SCENE file (or 'demo')");
   if (out_exr.empty()) throw UsageError("render needs -o OUT.exr");
-  Scene scene;
-  if (scene_path == "demo") {
-    nlohmann::json j = demo_scene_json(kBuiltinDemo, "");
-    j["data"].erase("solution");
-    for (auto& s : sets) apply_override(j, s);
-    scene = parse_scene(j, "");
-  } else {
-    scene = load_scene(scene_path, sets);
-  }
+  Scene scene = load_scene_or_demo(scene_path, sets);
   if (!write_scene.empty()) {
     std::ofstream out(write_scene);
     out << scene_to_json(scene).dump(2) << "\n";
@@ -366,6 +442,7 @@ int main(int argc, char** argv) {
     if (cmd == "info") return cmd_info(args);
     if (cmd == "devices") return cmd_devices(args);
     if (cmd == "demo") return cmd_demo(args);
+    if (cmd == "bench") return cmd_bench(args);
     if (cmd == "--version") {
       std::cout << "gridlight 0.1.0\n";
       return kOk;

@@ -9,9 +9,19 @@
 #include <sstream>
 
 #include "host/grid_setup.h"
+#include "host/view_sort.h"
 #include "kernels/shared/frame.h"
 
 namespace gridlight {
+
+// Everything that stays from frame to frame: faces on the device, node
+// positions, frame parameters, compiled kernels and buffers.
+class RendererBase {
+ public:
+  virtual ~RendererBase() = default;
+  virtual RenderResult frame(const ProgressFn& progress) = 0;
+};
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -23,35 +33,6 @@ void cross(const double a[3], const double b[3], double out[3]) {
   out[2] = a[0] * b[1] - a[1] * b[0];
 }
 double norm(const double a[3]) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
-
-// Exclusive scan of `n` uints in place-free form: out = scan(in). Recursive
-// over block sums (kernels/scan.cl).
-void exclusive_scan(ClRuntime& rt, DeviceBuffer<uint32_t>& in, DeviceBuffer<uint32_t>& out, size_t n) {
-  const size_t L = 128, per = 2 * L;
-  const size_t groups = (n + per - 1) / per;
-  DeviceBuffer<uint32_t> sums(rt, groups, "scan block sums");
-  cl::Kernel k = rt.kernel("scan", "scan_blocks");
-  set_arg(k, 0, in, "scan_blocks");
-  set_arg(k, 1, out, "scan_blocks");
-  set_arg(k, 2, sums, "scan_blocks");
-  set_arg(k, 3, cl_uint(n), "scan_blocks");
-  set_arg(k, 4, cl::Local(per * sizeof(uint32_t)), "scan_blocks");
-  run_1d(rt, k, groups * L, L, "scan_blocks");
-  if (groups > 1) {
-    DeviceBuffer<uint32_t> scanned(rt, groups, "scan block offsets");
-    exclusive_scan(rt, sums, scanned, groups);
-    cl::Kernel add = rt.kernel("scan", "scan_add");
-    set_arg(add, 0, out, "scan_add");
-    set_arg(add, 1, scanned, "scan_add");
-    set_arg(add, 2, cl_uint(n), "scan_add");
-    run_1d(rt, add, n, L, "scan_add");
-  }
-}
-
-template <class Real>
-std::vector<Real> to_real(const std::vector<double>& v) {
-  return std::vector<Real>(v.begin(), v.end());
-}
 
 // Marks the scene's walls in the face list (SPEC 3): external faces of the
 // named block surface whose nodes all lie inside the optional index ranges.
@@ -99,350 +80,389 @@ void mark_walls(const Scene& scene, const StructuredGrid& grid, const std::vecto
 }
 
 template <class Real>
-RenderResult render_impl(ClRuntime& rt, const Scene& scene, const SceneData& data, const ProgressFn& progress) {
-  const auto t_start = Clock::now();
-  RenderResult result;
-  RenderStats& st = result.stats;
-  st.device = rt.info().name + " (" + rt.info().platform + ")";
-  const bool dbl = std::is_same<Real, double>::value;
-  if (dbl && !rt.info().fp64)
-    throw DeviceError("render.precision: double needs fp64, which " + rt.info().name + " does not offer");
-  if (scene.render.optical_model != "averaged")
-    throw InputError("render.optical_model: '" + scene.render.optical_model +
-                     "' is not implemented yet in this build; use \"averaged\"");
-  if (!scene.geometry.empty())
-    throw InputError("geometry: embedded geometry is not implemented yet in this build");
+class RendererImpl : public RendererBase {
+ public:
+  RendererImpl(ClRuntime& rt, const Scene& scene, const SceneData& data) : rt_(rt), scene_(scene), grid_(data.grid) {
+    const auto t_start = Clock::now();
+    const bool dbl = std::is_same<Real, double>::value;
+    if (dbl && !rt.info().fp64)
+      throw DeviceError("render.precision: double needs fp64, which " + rt.info().name + " does not offer");
+    if (scene.render.optical_model != "averaged")
+      throw InputError("render.optical_model: '" + scene.render.optical_model +
+                       "' is not implemented yet in this build; use \"averaged\"");
+    if (!scene.geometry.empty()) throw InputError("geometry: embedded geometry is not implemented yet in this build");
+    if (grid_.blocks.size() > 0xffff)
+      throw InputError(grid_.path + ": more than 65535 blocks, more than the renderer indexes");
 
-  const StructuredGrid& grid = data.grid;
-  const std::array<double, 6> box = live_bounds(grid);
-  const ResolvedCamera cam = resolve_camera(scene.camera, box);
-  const int W = scene.image.width, H = scene.image.height;
-  const int q = int(std::lround(std::sqrt(double(scene.image.samples_per_pixel))));
-  const int tile = scene.render.tile;
+    const std::array<double, 6> box = live_bounds(grid_);
+    cam_ = resolve_camera(scene.camera, box);
+    W_ = scene.image.width;
+    H_ = scene.image.height;
+    q_ = int(std::lround(std::sqrt(double(scene.image.samples_per_pixel))));
+    tile_ = scene.render.tile;
+    stats_.device = rt.info().name + " (" + rt.info().platform + ")";
 
-  // Grid setup: faces and their kinds, then walls.
-  auto t = Clock::now();
-  DeviceGrid dg = setup_faces(rt, grid);
-  if (!scene.walls.empty()) {
-    std::vector<GlFace> faces = dg.faces.download(rt, "face list");
-    mark_walls(scene, grid, dg.blocks, faces);
-    dg.faces.upload(rt, faces, "face list");
-  } else {
-    st.skipped.push_back("walls: none in the scene, no wall marking or shading");
-  }
-  st.faces_total = count_faces(dg.faces.download(rt, "face list")).existing();
-  st.t_grid_setup = ms_since(t);
-
-  // Scalar range and unit distance.
-  double smin = std::numeric_limits<double>::infinity(), smax = -smin;
-  for (size_t b = 0; b < grid.blocks.size(); ++b)
-    for (size_t n = 0; n < data.scalar[b].size(); ++n)
-      if (grid.blocks[b].live(int64_t(n))) {
-        smin = std::min(smin, data.scalar[b][n]);
-        smax = std::max(smax, data.scalar[b][n]);
-      }
-  double r0 = smin, r1 = smax;
-  if (!scene.transfer_function.range_auto) {
-    r0 = scene.transfer_function.range[0];
-    r1 = scene.transfer_function.range[1];
-  }
-  const double diag = std::sqrt((box[3] - box[0]) * (box[3] - box[0]) + (box[4] - box[1]) * (box[4] - box[1]) +
-                                (box[5] - box[2]) * (box[5] - box[2]));
-  const double unit = scene.transfer_function.unit_distance_auto ? diag / 100 : scene.transfer_function.unit_distance;
-  if (!(unit > 0)) throw InputError("transfer_function.unit_distance: the live nodes span no volume (auto unit distance is 0)");
-
-  // Frame parameters.
-  GlFrame fr{};
-  fr.width = W;
-  fr.height = H;
-  fr.tile = tile;
-  fr.tiles_x = (W + tile - 1) / tile;
-  fr.tiles_y = (H + tile - 1) / tile;
-  fr.spp_side = q;
-  fr.perspective = cam.perspective;
-  fr.n_blocks = int(grid.blocks.size());
-  fr.termination = float(scene.render.termination);
-  fr.inv_unit_distance = float(1.0 / unit);
-  fr.range0 = float(r0);
-  fr.inv_range = r1 > r0 ? float(1.0 / (r1 - r0)) : 0.0f;
-  const double hh = 2 * cam.parallel_scale, ww = hh * W / H;
-  const double hp = 2 * std::tan(cam.view_angle * M_PI / 360.0), wp = hp * W / H;
-  fr.persp_w = float(wp);
-  fr.persp_h = float(hp);
-  const auto& tf = scene.transfer_function;
-  if (tf.color.size() > GL_MAX_TF_POINTS || tf.opacity.size() > GL_MAX_TF_POINTS)
-    throw InputError("transfer_function: more than " + std::to_string(GL_MAX_TF_POINTS) + " points");
-  fr.n_color = int(tf.color.size());
-  fr.n_opacity = int(tf.opacity.size());
-  std::vector<float> tf_color, tf_opacity, wall_colors;
-  for (auto& p : tf.color) tf_color.insert(tf_color.end(), {float(p[0]), float(p[1]), float(p[2]), float(p[3])});
-  for (auto& p : tf.opacity) tf_opacity.insert(tf_opacity.end(), {float(p[0]), float(p[1])});
-  for (auto& w : scene.walls) wall_colors.insert(wall_colors.end(), {float(w.color[0]), float(w.color[1]), float(w.color[2])});
-  if (wall_colors.empty()) wall_colors.assign(3, 0.0f);
-  fr.n_walls = int(scene.walls.size());
-
-  // Nodes relative to the data centre (double on the host, then Real).
-  const double centre[3] = {(box[0] + box[3]) / 2, (box[1] + box[4]) / 2, (box[2] + box[5]) / 2};
-  std::vector<Real> nodes_in;
-  nodes_in.reserve(size_t(dg.node_count) * 4);
-  for (size_t b = 0; b < grid.blocks.size(); ++b) {
-    const StructuredBlock& blk = grid.blocks[b];
-    for (size_t n = 0; n < blk.x.size(); ++n) {
-      nodes_in.push_back(Real(blk.x[n] - centre[0]));
-      nodes_in.push_back(Real(blk.y[n] - centre[1]));
-      nodes_in.push_back(Real(blk.z[n] - centre[2]));
-      nodes_in.push_back(Real(data.scalar[b][n]));
+    // Grid setup: faces and their kinds, then walls.
+    auto t = Clock::now();
+    dg_ = setup_faces(rt, grid_);
+    std::vector<GlFace> faces = dg_.faces.download(rt, "face list");
+    if (!scene.walls.empty()) {
+      mark_walls(scene, grid_, dg_.blocks, faces);
+      dg_.faces.upload(rt, faces, "face list");
+    } else {
+      stats_.skipped.push_back("walls: none in the scene, no wall marking or shading");
     }
-  }
-  const double rel[3] = {centre[0] - cam.position[0], centre[1] - cam.position[1], centre[2] - cam.position[2]};
-  const double cu0 = rel[0] * cam.u[0] + rel[1] * cam.u[1] + rel[2] * cam.u[2];
-  const double cv0 = rel[0] * cam.v[0] + rel[1] * cam.v[1] + rel[2] * cam.v[2];
-  const double cw0 = rel[0] * cam.w[0] + rel[1] * cam.w[1] + rel[2] * cam.w[2];
-  const double pix = W / ww;  // pixels per unit (equal along u and v)
-  std::vector<Real> params = {Real(cam.u[0]), Real(cam.u[1]), Real(cam.u[2]), Real(cam.v[0]), Real(cam.v[1]),
-                              Real(cam.v[2]), Real(cam.w[0]), Real(cam.w[1]), Real(cam.w[2]), Real(cu0),
-                              Real(cv0),      Real(cw0),      Real(pix),      Real(pix),      Real(W / 2.0),
-                              Real(H / 2.0)};
-  const double t_center = cam.perspective ? 0.0 : -cw0;
+    if (grid_.blocks.size() == 1 && grid_.blocks[0].iblank.empty())
+      stats_.skipped.push_back("iblank: none, every cell live");
+    stats_.faces_total = count_faces(faces).existing();
+    stats_.t_grid_setup = ms_since(t);
 
-  std::string opts = "-DGL_TILE=" + std::to_string(tile) + " -DGL_SPP_SIDE=" + std::to_string(q);
-  if (cam.perspective) opts += " -DGL_PERSPECTIVE";
-  if (dbl) opts += " -DGL_DOUBLE";
-  const std::string geo_opts = std::string(cam.perspective ? "-DGL_PERSPECTIVE" : "") + (dbl ? " -DGL_DOUBLE" : "");
+    // Scalar range and unit distance over live nodes.
+    double smin = std::numeric_limits<double>::infinity(), smax = -smin;
+    for (size_t b = 0; b < grid_.blocks.size(); ++b)
+      for (size_t n = 0; n < data.scalar[b].size(); ++n)
+        if (grid_.blocks[b].live(int64_t(n))) {
+          smin = std::min(smin, data.scalar[b][n]);
+          smax = std::max(smax, data.scalar[b][n]);
+        }
+    const auto& tf = scene.transfer_function;
+    const double r0 = tf.range_auto ? smin : tf.range[0], r1 = tf.range_auto ? smax : tf.range[1];
+    const double diag = std::sqrt((box[3] - box[0]) * (box[3] - box[0]) + (box[4] - box[1]) * (box[4] - box[1]) +
+                                  (box[5] - box[2]) * (box[5] - box[2]));
+    const double unit = tf.unit_distance_auto ? diag / 100 : tf.unit_distance;
+    if (!(unit > 0))
+      throw InputError("transfer_function.unit_distance: the live nodes span no volume (auto unit distance is 0)");
 
-  // Transform.
-  t = Clock::now();
-  const uint32_t n_nodes = uint32_t(dg.node_count);
-  DeviceBuffer<Real> d_in(rt, nodes_in, "node positions", CL_MEM_READ_ONLY);
-  DeviceBuffer<Real> d_nodes(rt, nodes_in.size(), "transformed nodes");
-  DeviceBuffer<Real> d_params(rt, params, "view parameters", CL_MEM_READ_ONLY);
-  {
-    cl::Kernel k = rt.kernel("transform", "transform_nodes", geo_opts);
-    set_arg(k, 0, d_in, "transform_nodes");
-    set_arg(k, 1, d_nodes, "transform_nodes");
-    set_arg(k, 2, cl_uint(n_nodes), "transform_nodes");
-    set_arg(k, 3, d_params, "transform_nodes");
-    run_1d(rt, k, n_nodes, 0, "transform_nodes");
-    cl_check(rt.queue().finish(), "clFinish", "transform_nodes");
-  }
-  st.t_transform = ms_since(t);
-  if (progress) progress(0.05);
+    fr_ = GlFrame{};
+    fr_.width = W_;
+    fr_.height = H_;
+    fr_.tile = tile_;
+    fr_.tiles_x = (W_ + tile_ - 1) / tile_;
+    fr_.tiles_y = (H_ + tile_ - 1) / tile_;
+    fr_.spp_side = q_;
+    fr_.perspective = cam_.perspective;
+    fr_.n_blocks = int(grid_.blocks.size());
+    fr_.termination = float(scene.render.termination);
+    fr_.inv_unit_distance = float(1.0 / unit);
+    fr_.range0 = float(r0);
+    fr_.inv_range = r1 > r0 ? float(1.0 / (r1 - r0)) : 0.0f;
+    const double hh = 2 * cam_.parallel_scale, ww = hh * W_ / H_;
+    const double hp = 2 * std::tan(cam_.view_angle * M_PI / 360.0), wp = hp * W_ / H_;
+    fr_.persp_w = float(wp);
+    fr_.persp_h = float(hp);
+    if (tf.color.size() > GL_MAX_TF_POINTS || tf.opacity.size() > GL_MAX_TF_POINTS)
+      throw InputError("transfer_function: more than " + std::to_string(GL_MAX_TF_POINTS) + " points");
+    fr_.n_color = int(tf.color.size());
+    fr_.n_opacity = int(tf.opacity.size());
+    std::vector<float> tf_color, tf_opacity, wall_colors;
+    for (auto& p : tf.color) tf_color.insert(tf_color.end(), {float(p[0]), float(p[1]), float(p[2]), float(p[3])});
+    for (auto& p : tf.opacity) tf_opacity.insert(tf_opacity.end(), {float(p[0]), float(p[1])});
+    for (auto& w : scene.walls)
+      wall_colors.insert(wall_colors.end(), {float(w.color[0]), float(w.color[1]), float(w.color[2])});
+    if (wall_colors.empty()) wall_colors.assign(3, 0.0f);
+    fr_.n_walls = int(scene.walls.size());
 
-  // View sort: count.
-  const size_t n_tiles = size_t(fr.tiles_x) * size_t(fr.tiles_y);
-  const uint32_t n_slots = uint32_t(dg.face_slots);
-  t = Clock::now();
-  DeviceBuffer<cl_int4> d_rects(rt, n_slots, "face tile rectangles");
-  DeviceBuffer<uint32_t> d_counts(rt, n_tiles, "tile face counts");
-  DeviceBuffer<uint32_t> d_sort_stats(rt, 4, "view sort statistics");
-  d_counts.fill(rt, 0, "tile face counts");
-  d_sort_stats.fill(rt, 0, "view sort statistics");
-  {
-    cl::Kernel k = rt.kernel("view_sort", "view_sort_count", geo_opts);
-    set_arg(k, 0, dg.faces, "view_sort_count");
-    set_arg(k, 1, cl_uint(n_slots), "view_sort_count");
-    set_arg(k, 2, d_nodes, "view_sort_count");
-    set_arg(k, 3, fr, "view_sort_count");
-    set_arg(k, 4, d_rects, "view_sort_count");
-    set_arg(k, 5, d_counts, "view_sort_count");
-    set_arg(k, 6, d_sort_stats, "view_sort_count");
-    run_1d(rt, k, n_slots, 0, "view_sort_count");
-    cl_check(rt.queue().finish(), "clFinish", "view_sort_count");
-  }
-  st.t_sort_count = ms_since(t);
-
-  // Allocate: exclusive prefix sum of the counts.
-  t = Clock::now();
-  DeviceBuffer<uint32_t> d_offsets(rt, n_tiles, "tile bucket offsets");
-  exclusive_scan(rt, d_counts, d_offsets, n_tiles);
-  std::vector<uint32_t> sort_stats = d_sort_stats.download(rt, "view sort statistics");
-  st.faces_in_image = sort_stats[0];
-  st.faces_culled = sort_stats[1];
-  st.face_references = sort_stats[2];
-  st.t_sort_allocate = ms_since(t);
-
-  // Fill.
-  t = Clock::now();
-  DeviceBuffer<uint32_t> d_refs(rt, std::max<size_t>(1, st.face_references), "face references");
-  DeviceBuffer<uint32_t> d_cursors(rt, n_tiles, "tile bucket cursors");
-  d_cursors.fill(rt, 0, "tile bucket cursors");
-  {
-    cl::Kernel k = rt.kernel("view_sort", "view_sort_fill", geo_opts);
-    set_arg(k, 0, cl_uint(n_slots), "view_sort_fill");
-    set_arg(k, 1, d_rects, "view_sort_fill");
-    set_arg(k, 2, cl_int(fr.tiles_x), "view_sort_fill");
-    set_arg(k, 3, d_offsets, "view_sort_fill");
-    set_arg(k, 4, d_cursors, "view_sort_fill");
-    set_arg(k, 5, d_refs, "view_sort_fill");
-    run_1d(rt, k, n_slots, 0, "view_sort_fill");
-    cl_check(rt.queue().finish(), "clFinish", "view_sort_fill");
-  }
-  st.t_sort_fill = ms_since(t);
-  if (progress) progress(0.1);
-
-  // Task order: largest bucket first.
-  t = Clock::now();
-  size_t padded = 1;
-  while (padded < n_tiles) padded <<= 1;
-  DeviceBuffer<cl_ulong> d_keys(rt, padded, "task keys");
-  DeviceBuffer<uint32_t> d_order(rt, n_tiles, "task order");
-  {
-    cl::Kernel kk = rt.kernel("task_order", "task_keys");
-    set_arg(kk, 0, d_counts, "task_keys");
-    set_arg(kk, 1, cl_uint(n_tiles), "task_keys");
-    set_arg(kk, 2, d_keys, "task_keys");
-    set_arg(kk, 3, cl_uint(padded), "task_keys");
-    run_1d(rt, kk, padded, 0, "task_keys");
-    cl::Kernel bs = rt.kernel("task_order", "bitonic_step");
-    set_arg(bs, 0, d_keys, "bitonic_step");
-    for (size_t k = 2; k <= padded; k <<= 1)
-      for (size_t j = k >> 1; j > 0; j >>= 1) {
-        set_arg(bs, 1, cl_uint(j), "bitonic_step");
-        set_arg(bs, 2, cl_uint(k), "bitonic_step");
-        run_1d(rt, bs, padded, 0, "bitonic_step");
+    // Nodes relative to the data centre (double on the host, then Real):
+    // keeps float precision for grids far from the origin (SPEC 7).
+    const double centre[3] = {(box[0] + box[3]) / 2, (box[1] + box[4]) / 2, (box[2] + box[5]) / 2};
+    std::vector<Real> nodes_in;
+    nodes_in.reserve(size_t(dg_.node_count) * 4);
+    for (size_t b = 0; b < grid_.blocks.size(); ++b) {
+      const StructuredBlock& blk = grid_.blocks[b];
+      for (size_t n = 0; n < blk.x.size(); ++n) {
+        nodes_in.push_back(Real(blk.x[n] - centre[0]));
+        nodes_in.push_back(Real(blk.y[n] - centre[1]));
+        nodes_in.push_back(Real(blk.z[n] - centre[2]));
+        nodes_in.push_back(Real(data.scalar[b][n]));
       }
-    cl::Kernel ex = rt.kernel("task_order", "task_extract");
-    set_arg(ex, 0, d_keys, "task_extract");
-    set_arg(ex, 1, cl_uint(n_tiles), "task_extract");
-    set_arg(ex, 2, d_order, "task_extract");
-    run_1d(rt, ex, n_tiles, 0, "task_extract");
-    cl_check(rt.queue().finish(), "clFinish", "task_order");
+    }
+    const double rel[3] = {centre[0] - cam_.position[0], centre[1] - cam_.position[1], centre[2] - cam_.position[2]};
+    const double cu0 = rel[0] * cam_.u[0] + rel[1] * cam_.u[1] + rel[2] * cam_.u[2];
+    const double cv0 = rel[0] * cam_.v[0] + rel[1] * cam_.v[1] + rel[2] * cam_.v[2];
+    const double cw0 = rel[0] * cam_.w[0] + rel[1] * cam_.w[1] + rel[2] * cam_.w[2];
+    pix_ = W_ / ww;  // pixels per unit, equal along u and v
+    // transform_nodes parameters: u, v, w, centre in camera coordinates,
+    // pixels per unit along u and v, pixel coordinates of the view axis.
+    std::vector<Real> params = {Real(cam_.u[0]), Real(cam_.u[1]), Real(cam_.u[2]), Real(cam_.v[0]), Real(cam_.v[1]),
+                                Real(cam_.v[2]), Real(cam_.w[0]), Real(cam_.w[1]), Real(cam_.w[2]), Real(cu0),
+                                Real(cv0),       Real(cw0),       Real(pix_),      Real(pix_),      Real(W_ / 2.0),
+                                Real(H_ / 2.0)};
+    t_center_ = cam_.perspective ? 0.0 : -cw0;
+
+    // Blocks whose bounds miss the view are skipped before any face work.
+    for (size_t b = 0; b < grid_.blocks.size(); ++b) {
+      if (!cam_.perspective && block_outside_view(grid_.blocks[b], ww, hh)) {
+        stats_.skipped.push_back("block " + std::to_string(b) + ": outside the view, no face work");
+        continue;
+      }
+      visible_blocks_.push_back(b);
+    }
+
+    const std::string geo = std::string(cam_.perspective ? " -DGL_PERSPECTIVE" : "") + (dbl ? " -DGL_DOUBLE" : "");
+    const size_t L = size_t(tile_) * size_t(tile_);
+    if (L > rt.info().max_work_group)
+      throw InputError("render.tile: " + std::to_string(tile_) + "x" + std::to_string(tile_) + " = " +
+                       std::to_string(L) + " work-items per tile exceed the device's work-group limit of " +
+                       std::to_string(rt.info().max_work_group));
+    const int chunk = int(std::min<size_t>(64, std::max<size_t>(1, L / 2)));
+    const std::string render_opts = "-DGL_TILE=" + std::to_string(tile_) + " -DGL_SPP_SIDE=" + std::to_string(q_) +
+                                    " -DGL_CHUNK=" + std::to_string(chunk) + geo;
+    k_transform_ = rt.kernel("transform", "transform_nodes", geo);
+    k_count_ = rt.kernel("view_sort", "view_sort_count", geo);
+    k_fill_ = rt.kernel("view_sort", "view_sort_fill", geo);
+    k_render_ = rt.kernel("render", "render_tiles", render_opts);
+    rt.kernel("scan", "scan_blocks");
+    rt.kernel("task_order", "task_keys");
+
+    groups_ = rt.info().is_cpu ? rt.info().compute_units : rt.info().compute_units * 8;
+    if (const char* env = std::getenv("GRIDLIGHT_WORKERS")) groups_ = uint32_t(std::max(1, std::atoi(env)));
+    n_tiles_ = size_t(fr_.tiles_x) * size_t(fr_.tiles_y);
+    groups_ = uint32_t(std::max<size_t>(1, std::min<size_t>(groups_, n_tiles_)));
+
+    d_in_ = DeviceBuffer<Real>(rt, nodes_in, "node positions", CL_MEM_READ_ONLY);
+    d_nodes_ = DeviceBuffer<Real>(rt, nodes_in.size(), "transformed nodes");
+    d_params_ = DeviceBuffer<Real>(rt, params, "view parameters", CL_MEM_READ_ONLY);
+    d_tfc_ = DeviceBuffer<cl_float>(rt, tf_color, "transfer function colours", CL_MEM_READ_ONLY);
+    d_tfo_ = DeviceBuffer<cl_float>(rt, tf_opacity, "transfer function opacities", CL_MEM_READ_ONLY);
+    d_walls_ = DeviceBuffer<cl_float>(rt, wall_colors, "wall colours", CL_MEM_READ_ONLY);
+    const size_t pixels = size_t(W_) * size_t(H_);
+    rt.check_alloc(uint64_t(pixels) * 16, "image");
+    d_rgba_ = DeviceBuffer<float>(rt, pixels * 4, "image");
+    d_z_ = DeviceBuffer<float>(rt, pixels, "Z channel");
+    d_n_ = DeviceBuffer<float>(rt, pixels, "N channel");
+    d_rects_ = DeviceBuffer<cl_int4>(rt, size_t(dg_.face_slots), "face tile rectangles");
+    d_counts_ = DeviceBuffer<uint32_t>(rt, n_tiles_, "tile face counts");
+    d_offsets_ = DeviceBuffer<uint32_t>(rt, n_tiles_, "tile bucket offsets");
+    d_cursors_ = DeviceBuffer<uint32_t>(rt, n_tiles_, "tile bucket cursors");
+    d_order_ = DeviceBuffer<uint32_t>(rt, n_tiles_, "task order");
+    d_sort_stats_ = DeviceBuffer<uint32_t>(rt, 4, "view sort statistics");
+    d_need_ = DeviceBuffer<uint32_t>(rt, n_tiles_, "tile list needs");
+    d_tile_stats_ = DeviceBuffer<uint32_t>(rt, 2 * n_tiles_, "tile statistics");
+    d_work_ = DeviceBuffer<uint32_t>(rt, groups_, "worker work");
+    d_next_ = DeviceBuffer<uint32_t>(rt, 1, "task counter");
+    stats_.t_prepare = ms_since(t_start);
   }
-  st.t_task_order = ms_since(t);
 
-  // Render.
-  t = Clock::now();
-  const size_t L = size_t(tile) * size_t(tile);
-  if (L > rt.info().max_work_group)
-    throw InputError("render.tile: " + std::to_string(tile) + "x" + std::to_string(tile) + " = " + std::to_string(L) +
-                     " work-items per tile exceed the device's work-group limit of " +
-                     std::to_string(rt.info().max_work_group));
-  uint32_t groups = rt.info().is_cpu ? rt.info().compute_units : rt.info().compute_units * 8;
-  if (const char* env = std::getenv("GRIDLIGHT_WORKERS")) groups = uint32_t(std::max(1, std::atoi(env)));
-  groups = uint32_t(std::max<size_t>(1, std::min<size_t>(groups, n_tiles)));
-  st.workers = groups;
-  const int chunk = int(std::min<size_t>(64, std::max<size_t>(1, L / 2)));
-  const std::string render_opts = opts + " -DGL_CHUNK=" + std::to_string(chunk);
-  const size_t spp = size_t(q) * size_t(q);
-  DeviceBuffer<float> d_rgba(rt, size_t(W) * H * 4, "image");
-  DeviceBuffer<float> d_z(rt, size_t(W) * H, "Z channel");
-  DeviceBuffer<float> d_n(rt, size_t(W) * H, "N channel");
-  DeviceBuffer<uint32_t> d_need(rt, n_tiles, "tile list needs");
-  DeviceBuffer<uint32_t> d_tile_stats(rt, 2 * n_tiles, "tile statistics");
-  DeviceBuffer<uint32_t> d_work(rt, groups, "worker work");
-  DeviceBuffer<uint32_t> d_next(rt, 1, "task counter");
-  d_work.fill(rt, 0, "worker work");
-  DeviceBuffer<cl_float> d_tfc(rt, tf_color, "transfer function colours", CL_MEM_READ_ONLY);
-  DeviceBuffer<cl_float> d_tfo(rt, tf_opacity, "transfer function opacities", CL_MEM_READ_ONLY);
-  DeviceBuffer<cl_float> d_walls(rt, wall_colors, "wall colours", CL_MEM_READ_ONLY);
-  cl::Kernel rk = rt.kernel("render", "render_tiles", render_opts);
+  RenderResult frame(const ProgressFn& progress) override {
+    const auto t_start = Clock::now();
+    RenderResult result;
+    result.stats = stats_;
+    RenderStats& st = result.stats;
+    ClRuntime& rt = rt_;
+    const uint32_t n_nodes = uint32_t(dg_.node_count);
 
-  auto run_render = [&](DeviceBuffer<uint32_t>& tasks, size_t n_tasks, uint32_t capacity, bool report) {
-    fr.capacity = int(capacity);
-    const size_t hit_bytes = dbl ? 24 : 16;
-    const uint64_t scratch_bytes = uint64_t(groups) * L * spp * capacity * hit_bytes;
-    DeviceBuffer<uint8_t> d_scratch(rt, size_t(scratch_bytes), "intersection lists");
+    // Transform.
+    auto t = Clock::now();
+    set_arg(k_transform_, 0, d_in_, "transform_nodes");
+    set_arg(k_transform_, 1, d_nodes_, "transform_nodes");
+    set_arg(k_transform_, 2, cl_uint(n_nodes), "transform_nodes");
+    set_arg(k_transform_, 3, d_params_, "transform_nodes");
+    run_1d(rt, k_transform_, n_nodes, 0, "transform_nodes");
+    cl_check(rt.queue().finish(), "clFinish", "transform_nodes");
+    st.t_transform = ms_since(t);
+    if (progress) progress(0.05);
+
+    // View sort: count per tile, allocate by prefix sum, fill.
+    t = Clock::now();
+    d_counts_.fill(rt, 0, "tile face counts");
+    d_sort_stats_.fill(rt, 0, "view sort statistics");
+    for (size_t b : visible_blocks_) {
+      const GlBlock& blk = dg_.blocks[b];
+      const uint32_t n = uint32_t(face_slot_count(grid_.blocks[b]));
+      set_arg(k_count_, 0, dg_.faces, "view_sort_count");
+      set_arg(k_count_, 1, cl_uint(blk.face_offset), "view_sort_count");
+      set_arg(k_count_, 2, cl_uint(n), "view_sort_count");
+      set_arg(k_count_, 3, d_nodes_, "view_sort_count");
+      set_arg(k_count_, 4, fr_, "view_sort_count");
+      set_arg(k_count_, 5, d_rects_, "view_sort_count");
+      set_arg(k_count_, 6, d_counts_, "view_sort_count");
+      set_arg(k_count_, 7, d_sort_stats_, "view_sort_count");
+      run_1d(rt, k_count_, n, 0, "view_sort_count");
+    }
+    cl_check(rt.queue().finish(), "clFinish", "view_sort_count");
+    st.t_sort_count = ms_since(t);
+
+    t = Clock::now();
+    exclusive_scan(rt, d_counts_, d_offsets_, n_tiles_);
+    std::vector<uint32_t> sort_stats = d_sort_stats_.download(rt, "view sort statistics");
+    st.faces_in_image = sort_stats[0];
+    st.faces_culled = st.faces_total - st.faces_in_image;
+    st.face_references = sort_stats[2];
+    st.t_sort_allocate = ms_since(t);
+
+    t = Clock::now();
+    if (d_refs_.size() < std::max<uint64_t>(1, st.face_references))
+      d_refs_ = DeviceBuffer<uint32_t>(rt, size_t(std::max<uint64_t>(1, st.face_references)), "face references");
+    d_cursors_.fill(rt, 0, "tile bucket cursors");
+    for (size_t b : visible_blocks_) {
+      const GlBlock& blk = dg_.blocks[b];
+      const uint32_t n = uint32_t(face_slot_count(grid_.blocks[b]));
+      set_arg(k_fill_, 0, cl_uint(blk.face_offset), "view_sort_fill");
+      set_arg(k_fill_, 1, cl_uint(n), "view_sort_fill");
+      set_arg(k_fill_, 2, d_rects_, "view_sort_fill");
+      set_arg(k_fill_, 3, cl_int(fr_.tiles_x), "view_sort_fill");
+      set_arg(k_fill_, 4, d_offsets_, "view_sort_fill");
+      set_arg(k_fill_, 5, d_cursors_, "view_sort_fill");
+      set_arg(k_fill_, 6, d_refs_, "view_sort_fill");
+      run_1d(rt, k_fill_, n, 0, "view_sort_fill");
+    }
+    cl_check(rt.queue().finish(), "clFinish", "view_sort_fill");
+    st.t_sort_fill = ms_since(t);
+    if (progress) progress(0.1);
+
+    // Task order: largest bucket first.
+    t = Clock::now();
+    order_tasks(rt, d_counts_, n_tiles_, d_order_);
+    cl_check(rt.queue().finish(), "clFinish", "task_order");
+    st.t_task_order = ms_since(t);
+
+    // Render, then re-render the tiles whose lists outgrew their capacity:
+    // a crossing is never dropped.
+    t = Clock::now();
+    d_work_.fill(rt, 0, "worker work");
+    run_render(d_order_, n_tiles_, capacity_, progress);
+    for (;;) {
+      std::vector<uint32_t> need = d_need_.download(rt, "tile list needs");
+      std::vector<uint32_t> redo;
+      uint32_t most = 0;
+      for (size_t i = 0; i < need.size(); ++i)
+        if (need[i] > 0) {
+          redo.push_back(uint32_t(i));
+          most = std::max(most, need[i]);
+        }
+      if (redo.empty()) break;
+      st.tiles_rerendered += redo.size();
+      while (capacity_ < most) capacity_ *= 2;
+      DeviceBuffer<uint32_t> d_redo(rt, redo, "re-render tasks", CL_MEM_READ_ONLY);
+      run_render(d_redo, redo.size(), capacity_, nullptr);
+    }
+    st.list_capacity = capacity_;
+    st.t_render = ms_since(t);
+
+    // Results and statistics.
+    result.image.width = W_;
+    result.image.height = H_;
+    result.image.rgba = d_rgba_.download(rt, "image");
+    result.image.z = d_z_.download(rt, "Z channel");
+    result.image.n = d_n_.download(rt, "N channel");
+    std::vector<uint32_t> counts = d_counts_.download(rt, "tile face counts");
+    std::vector<uint32_t> tstats = d_tile_stats_.download(rt, "tile statistics");
+    std::vector<uint32_t> work = d_work_.download(rt, "worker work");
+    st.tiles = n_tiles_;
+    uint64_t nonempty_samples = 0;
+    for (size_t i = 0; i < n_tiles_; ++i) {
+      st.largest_task = std::max<uint64_t>(st.largest_task, counts[i]);
+      st.tiles_nonempty += counts[i] > 0;
+      st.intersections += tstats[2 * i];
+      nonempty_samples += tstats[2 * i + 1];
+      size_t bin = 0;
+      for (uint32_t c = counts[i]; c > 0; c >>= 1) ++bin;
+      if (st.tile_cost_histogram.size() <= bin) st.tile_cost_histogram.resize(bin + 1, 0);
+      st.tile_cost_histogram[bin]++;
+    }
+    uint64_t empty_pixels = 0;
+    for (size_t p = 0; p < size_t(W_) * H_; ++p) empty_pixels += result.image.rgba[4 * p + 3] == 0.0f;
+    st.empty_pixels_percent = 100.0 * double(empty_pixels) / (double(W_) * H_);
+    st.depth_complexity = nonempty_samples ? double(st.intersections) / double(nonempty_samples) : 0;
+    st.bucket_ratio = st.faces_in_image ? double(st.face_references) / double(st.faces_in_image) : 0;
+    uint64_t max_work = 0;
+    for (uint32_t w : work) max_work = std::max<uint64_t>(max_work, w);
+    // Kernels cannot read a clock: a worker's busy time is the render time
+    // shared out by the face references it processed (an estimate).
+    st.workers = groups_;
+    for (uint32_t w : work) st.worker_busy_ms.push_back(max_work ? st.t_render * double(w) / double(max_work) : 0);
+    for (double b : st.worker_busy_ms) st.r_n_ms += b;
+    st.b_n_percent = st.t_render > 0 ? 100.0 * (1.0 - st.r_n_ms / (groups_ * st.t_render)) : 0;
+    st.t_total = ms_since(t_start);
+    if (progress) progress(1.0);
+    return result;
+  }
+
+ private:
+  bool block_outside_view(const StructuredBlock& b, double ww, double hh) const {
+    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+    for (size_t n = 0; n < b.x.size(); ++n) {
+      const double r[3] = {b.x[n] - cam_.position[0], b.y[n] - cam_.position[1], b.z[n] - cam_.position[2]};
+      const double cu = r[0] * cam_.u[0] + r[1] * cam_.u[1] + r[2] * cam_.u[2];
+      const double cv = r[0] * cam_.v[0] + r[1] * cam_.v[1] + r[2] * cam_.v[2];
+      lo[0] = std::min(lo[0], cu);
+      hi[0] = std::max(hi[0], cu);
+      lo[1] = std::min(lo[1], cv);
+      hi[1] = std::max(hi[1], cv);
+    }
+    const double mx = ww / 2 * 1.01, my = hh / 2 * 1.01;
+    return hi[0] < -mx || lo[0] > mx || hi[1] < -my || lo[1] > my;
+  }
+
+  void run_render(DeviceBuffer<uint32_t>& tasks, size_t n_tasks, uint32_t capacity, const ProgressFn& progress) {
+    ClRuntime& rt = rt_;
+    fr_.capacity = int(capacity);
+    const size_t L = size_t(tile_) * size_t(tile_);
+    const size_t spp = size_t(q_) * size_t(q_);
+    const size_t hit_bytes = std::is_same<Real, double>::value ? 24 : 16;
+    const uint64_t scratch_bytes = uint64_t(groups_) * L * spp * capacity * hit_bytes;
+    if (d_scratch_.size() < scratch_bytes)
+      d_scratch_ = DeviceBuffer<uint8_t>(rt, size_t(scratch_bytes), "intersection lists");
     const char* kn = "render_tiles";
-    set_arg(rk, 0, dg.faces, kn);
-    set_arg(rk, 1, d_nodes, kn);
-    set_arg(rk, 2, fr, kn);
-    set_arg(rk, 3, Real(t_center), kn);
-    set_arg(rk, 4, Real(pix), kn);
+    cl::Kernel& rk = k_render_;
+    set_arg(rk, 0, dg_.faces, kn);
+    set_arg(rk, 1, d_nodes_, kn);
+    set_arg(rk, 2, fr_, kn);
+    set_arg(rk, 3, Real(t_center_), kn);
+    set_arg(rk, 4, Real(pix_), kn);
     set_arg(rk, 5, tasks, kn);
-    set_arg(rk, 8, d_next, kn);
-    set_arg(rk, 9, d_counts, kn);
-    set_arg(rk, 10, d_offsets, kn);
-    set_arg(rk, 11, d_refs, kn);
-    set_arg(rk, 12, d_tfc, kn);
-    set_arg(rk, 13, d_tfo, kn);
-    set_arg(rk, 14, d_walls, kn);
-    set_arg(rk, 15, d_scratch.buffer(), kn);
-    set_arg(rk, 16, d_rgba, kn);
-    set_arg(rk, 17, d_z, kn);
-    set_arg(rk, 18, d_n, kn);
-    set_arg(rk, 19, d_need, kn);
-    set_arg(rk, 20, d_tile_stats, kn);
-    set_arg(rk, 21, d_work, kn);
-    // Batches only for progress reports; scheduling inside a batch is dynamic.
-    const size_t batches = report && n_tasks > 256 ? 20 : 1;
+    set_arg(rk, 8, d_next_, kn);
+    set_arg(rk, 9, d_counts_, kn);
+    set_arg(rk, 10, d_offsets_, kn);
+    set_arg(rk, 11, d_refs_, kn);
+    set_arg(rk, 12, d_tfc_, kn);
+    set_arg(rk, 13, d_tfo_, kn);
+    set_arg(rk, 14, d_walls_, kn);
+    set_arg(rk, 15, d_scratch_.buffer(), kn);
+    set_arg(rk, 16, d_rgba_, kn);
+    set_arg(rk, 17, d_z_, kn);
+    set_arg(rk, 18, d_n_, kn);
+    set_arg(rk, 19, d_need_, kn);
+    set_arg(rk, 20, d_tile_stats_, kn);
+    set_arg(rk, 21, d_work_, kn);
+    // Batches only to report progress; scheduling inside a batch is dynamic.
+    const size_t batches = progress && n_tasks > 256 ? 20 : 1;
     for (size_t bi = 0; bi < batches; ++bi) {
       const size_t lo = n_tasks * bi / batches, hi = n_tasks * (bi + 1) / batches;
-      d_next.fill(rt, 0, "task counter");
+      d_next_.fill(rt, 0, "task counter");
       set_arg(rk, 6, cl_uint(lo), kn);
       set_arg(rk, 7, cl_uint(hi), kn);
-      run_1d(rt, rk, size_t(groups) * L, L, kn);
+      run_1d(rt, rk, size_t(groups_) * L, L, kn);
       if (batches > 1) {
         cl_check(rt.queue().finish(), "clFinish", kn);
-        if (progress) progress(0.1 + 0.9 * double(hi) / double(n_tasks));
+        progress(0.1 + 0.9 * double(hi) / double(n_tasks));
       }
     }
     cl_check(rt.queue().finish(), "clFinish", kn);
-  };
+  }
 
-  uint32_t capacity = 64;
-  run_render(d_order, n_tiles, capacity, true);
-  // Lists that outgrew their capacity: re-render those tiles, never drop a crossing.
-  for (;;) {
-    std::vector<uint32_t> need = d_need.download(rt, "tile list needs");
-    std::vector<uint32_t> redo;
-    uint32_t most = 0;
-    for (size_t i = 0; i < need.size(); ++i)
-      if (need[i] > 0) {
-        redo.push_back(uint32_t(i));
-        most = std::max(most, need[i]);
-      }
-    if (redo.empty()) break;
-    st.tiles_rerendered += redo.size();
-    while (capacity < most) capacity *= 2;
-    DeviceBuffer<uint32_t> d_redo(rt, redo, "re-render tasks", CL_MEM_READ_ONLY);
-    run_render(d_redo, redo.size(), capacity, false);
-  }
-  st.list_capacity = capacity;
-  st.t_render = ms_since(t);
-
-  // Results.
-  result.image.width = W;
-  result.image.height = H;
-  result.image.rgba = d_rgba.download(rt, "image");
-  result.image.z = d_z.download(rt, "Z channel");
-  result.image.n = d_n.download(rt, "N channel");
-  std::vector<uint32_t> counts = d_counts.download(rt, "tile face counts");
-  std::vector<uint32_t> tstats = d_tile_stats.download(rt, "tile statistics");
-  std::vector<uint32_t> work = d_work.download(rt, "worker work");
-  st.tiles = n_tiles;
-  uint64_t nonempty_samples = 0;
-  for (size_t i = 0; i < n_tiles; ++i) {
-    st.largest_task = std::max<uint64_t>(st.largest_task, counts[i]);
-    st.tiles_nonempty += counts[i] > 0;
-    st.intersections += tstats[2 * i];
-    nonempty_samples += tstats[2 * i + 1];
-    size_t bin = 0;
-    for (uint32_t c = counts[i]; c > 0; c >>= 1) ++bin;
-    if (st.tile_cost_histogram.size() <= bin) st.tile_cost_histogram.resize(bin + 1, 0);
-    st.tile_cost_histogram[bin]++;
-  }
-  uint64_t empty_pixels = 0;
-  for (size_t p = 0; p < size_t(W) * H; ++p) empty_pixels += result.image.rgba[4 * p + 3] == 0.0f;
-  st.empty_pixels_percent = 100.0 * double(empty_pixels) / (double(W) * H);
-  st.depth_complexity = nonempty_samples ? double(st.intersections) / double(nonempty_samples) : 0;
-  st.bucket_ratio = st.faces_in_image ? double(st.face_references) / double(st.faces_in_image) : 0;
-  uint64_t total_work = 0, max_work = 0;
-  for (uint32_t w : work) {
-    total_work += w;
-    max_work = std::max<uint64_t>(max_work, w);
-  }
-  // Kernels cannot read a clock: each worker's busy time is the render time
-  // shared out by the face references it processed (an estimate).
-  for (uint32_t w : work)
-    st.worker_busy_ms.push_back(max_work ? st.t_render * double(w) / double(max_work) : 0);
-  st.r_n_ms = 0;
-  for (double b : st.worker_busy_ms) st.r_n_ms += b;
-  st.b_n_percent = groups ? 100.0 * (1.0 - st.r_n_ms / (groups * st.t_render + 1e-300)) : 0;
-  (void)total_work;
-  st.t_total = ms_since(t_start);
-  if (progress) progress(1.0);
-  return result;
-}
+  ClRuntime& rt_;
+  Scene scene_;
+  const StructuredGrid& grid_;
+  ResolvedCamera cam_;
+  int W_ = 0, H_ = 0, q_ = 1, tile_ = 16;
+  double pix_ = 1, t_center_ = 0;
+  GlFrame fr_{};
+  DeviceGrid dg_;
+  RenderStats stats_;
+  std::vector<size_t> visible_blocks_;
+  uint32_t groups_ = 1;
+  size_t n_tiles_ = 0;
+  uint32_t capacity_ = 256;
+  cl::Kernel k_transform_, k_count_, k_fill_, k_render_;
+  DeviceBuffer<Real> d_in_, d_nodes_, d_params_;
+  DeviceBuffer<cl_float> d_tfc_, d_tfo_, d_walls_;
+  DeviceBuffer<float> d_rgba_, d_z_, d_n_;
+  DeviceBuffer<cl_int4> d_rects_;
+  DeviceBuffer<uint32_t> d_counts_, d_offsets_, d_cursors_, d_order_, d_sort_stats_, d_need_, d_tile_stats_,
+      d_work_, d_next_, d_refs_;
+  DeviceBuffer<uint8_t> d_scratch_;
+};
 
 }  // namespace
 
@@ -488,15 +508,22 @@ ResolvedCamera resolve_camera(const CameraSpec& spec, const std::array<double, 6
   return c;
 }
 
+Renderer::Renderer(ClRuntime& rt, const Scene& scene, const SceneData& data) {
+  if (scene.render.precision == "double") impl_ = std::make_unique<RendererImpl<double>>(rt, scene, data);
+  else impl_ = std::make_unique<RendererImpl<float>>(rt, scene, data);
+}
+Renderer::~Renderer() = default;
+RenderResult Renderer::render(const ProgressFn& progress) { return impl_->frame(progress); }
+
 RenderResult render_scene(ClRuntime& rt, const Scene& scene, const SceneData& data, const ProgressFn& progress) {
-  if (scene.render.precision == "double") return render_impl<double>(rt, scene, data, progress);
-  return render_impl<float>(rt, scene, data, progress);
+  Renderer r(rt, scene, data);
+  return r.render(progress);
 }
 
 nlohmann::json RenderStats::to_json() const {
   nlohmann::json j;
   j["device"] = device;
-  j["time_ms"] = {{"grid_setup", t_grid_setup}, {"transform", t_transform},     {"view_sort_count", t_sort_count},
+  j["time_ms"] = {{"prepare", t_prepare}, {"grid_setup", t_grid_setup}, {"transform", t_transform},     {"view_sort_count", t_sort_count},
                   {"view_sort_allocate", t_sort_allocate}, {"view_sort_fill", t_sort_fill},
                   {"task_order", t_task_order}, {"render", t_render}, {"composite", t_composite}, {"total", t_total}};
   j["faces"] = {{"total", faces_total}, {"culled", faces_culled}, {"in_image", faces_in_image}};
@@ -522,7 +549,7 @@ std::string RenderStats::to_text() const {
   std::ostringstream s;
   s << std::fixed << std::setprecision(2);
   s << "device: " << device << "\n";
-  s << "time (ms): grid setup " << t_grid_setup << ", transform " << t_transform << ", view sort count "
+  s << "time (ms): prepare " << t_prepare << " (grid setup " << t_grid_setup << ", kernel builds, uploads); frame: " << "transform " << t_transform << ", view sort count "
     << t_sort_count << " / allocate " << t_sort_allocate << " / fill " << t_sort_fill << ", task order "
     << t_task_order << ", render " << t_render << " (composite included), total " << t_total << "\n";
   s << "faces: " << faces_total << " total, " << faces_culled << " culled, " << faces_in_image << " in image\n";

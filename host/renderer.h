@@ -4,6 +4,7 @@
 // with local-memory face caches, producing the image SPEC.md defines.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,7 +20,7 @@ namespace gridlight {
 // SPEC 8 measures of one frame.
 struct RenderStats {
   // Wall time per phase, milliseconds.
-  double t_grid_setup = 0, t_transform = 0, t_sort_count = 0, t_sort_allocate = 0, t_sort_fill = 0,
+  double t_prepare = 0, t_grid_setup = 0, t_transform = 0, t_sort_count = 0, t_sort_allocate = 0, t_sort_fill = 0,
          t_task_order = 0, t_render = 0, t_composite = 0, t_total = 0;
   uint64_t faces_total = 0, faces_culled = 0, faces_in_image = 0;
   uint64_t face_references = 0;
@@ -48,6 +49,20 @@ struct RenderResult {
 
 // Progress callback: fraction done in [0, 1].
 using ProgressFn = std::function<void(double)>;
+
+class RendererBase;
+
+// Grid setup, uploads and kernel builds happen once in the constructor;
+// render() runs one frame (transform, view sort, task order, tiles).
+class Renderer {
+ public:
+  Renderer(ClRuntime& rt, const Scene& scene, const SceneData& data);
+  ~Renderer();
+  RenderResult render(const ProgressFn& progress = nullptr);
+
+ private:
+  std::unique_ptr<RendererBase> impl_;
+};
 
 RenderResult render_scene(ClRuntime& rt, const Scene& scene, const SceneData& data,
                           const ProgressFn& progress = nullptr);

@@ -51,11 +51,11 @@ inline int4 face_sample_rect(const GlFace f, __global const real* nodes, const G
 /* Per face: its tile rectangle (x0, y0, x1, y1 in tiles; empty when culled)
    and one atomic count per touched tile. stats: [0] faces in image,
    [1] faces culled, [2] references. */
-__kernel void view_sort_count(__global const GlFace* faces, const uint n_faces, __global const real* nodes,
-                              const GlFrame fr, __global int4* rects, __global uint* counts,
-                              __global uint* stats) {
-  const uint f = get_global_id(0);
-  if (f >= n_faces) return;
+__kernel void view_sort_count(__global const GlFace* faces, const uint face_base, const uint n_faces,
+                              __global const real* nodes, const GlFrame fr, __global int4* rects,
+                              __global uint* counts, __global uint* stats) {
+  const uint f = face_base + get_global_id(0);
+  if (f >= face_base + n_faces) return;
   const GlFace face = faces[f];
   if (face.kind == GL_FACE_NONE) {
     rects[f] = (int4)(1, 1, 0, 0);
@@ -79,10 +79,11 @@ __kernel void view_sort_count(__global const GlFace* faces, const uint n_faces, 
 /* Per face: write its index into each touched tile's bucket. The order inside
    a bucket depends on atomic timing; nothing downstream depends on it (the
    per-sample lists are sorted by a total order). */
-__kernel void view_sort_fill(const uint n_faces, __global const int4* rects, const int tiles_x,
-                             __global const uint* offsets, __global uint* cursors, __global uint* refs) {
-  const uint f = get_global_id(0);
-  if (f >= n_faces) return;
+__kernel void view_sort_fill(const uint face_base, const uint n_faces, __global const int4* rects,
+                             const int tiles_x, __global const uint* offsets, __global uint* cursors,
+                             __global uint* refs) {
+  const uint f = face_base + get_global_id(0);
+  if (f >= face_base + n_faces) return;
   const int4 t = rects[f];
   if (t.x > t.z) return;
   for (int ty = t.y; ty <= t.w; ++ty)
