@@ -158,7 +158,9 @@ cl::Program build_program(ClRuntime& rt, const std::string& name, const std::str
   cl_int err = CL_SUCCESS;
   cl::Program prog(rt.context(), source, false, &err);
   cl_check(err, "clCreateProgramWithSource", "kernels/" + name + ".cl");
-  const std::string opts = options + " -cl-std=CL1.2";
+  // GRIDLIGHT_CL_OPTIONS adds build options for experiments (e.g. -DGL_...).
+  const char* extra = std::getenv("GRIDLIGHT_CL_OPTIONS");
+  const std::string opts = options + " -cl-std=CL1.2" + (extra ? std::string(" ") + extra : std::string());
   err = prog.build(std::vector<cl::Device>{rt.device()}, opts.c_str());
   if (err != CL_SUCCESS) {
     std::string log;

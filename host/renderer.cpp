@@ -204,7 +204,7 @@ class RendererImpl : public RendererBase {
       throw InputError("render.tile: " + std::to_string(tile_) + "x" + std::to_string(tile_) + " = " +
                        std::to_string(L) + " work-items per tile exceed the device's work-group limit of " +
                        std::to_string(rt.info().max_work_group));
-    const int chunk = int(std::min<size_t>(64, std::max<size_t>(1, L / 2)));
+    const int chunk = int(std::min<size_t>(128, std::max<size_t>(1, L / 2)));
     const std::string render_opts = "-DGL_TILE=" + std::to_string(tile_) + " -DGL_SPP_SIDE=" + std::to_string(q_) +
                                     " -DGL_CHUNK=" + std::to_string(chunk) + geo;
     k_transform_ = rt.kernel("transform", "transform_nodes", geo);

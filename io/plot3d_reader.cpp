@@ -5,19 +5,23 @@
 // against the file size without allocating anything), build (allocate and
 // fill the blocks of the one plan chosen).
 //
-// Choosing a layout. Every candidate gets a score: how far its reading of the
-// file got before something did not add up. A candidate that fits the file
-// exactly beats one that leaves trailing bytes (fewer than one value per
-// node: accepted with a warning), which beats every failure; among failures
-// the most plausible one (the one that got furthest) names the problem. Ties
-// go to the first candidate in this fixed order, and a second exact fit is
-// reported as an "ambiguous" warning. The order, outermost first:
+// Choosing a layout. Every candidate gets a score (how far its reading of the
+// file got before something did not add up) and a trust level (2: its
+// Fortran header record markers agree; 1: a multi-block count and dimensions
+// all plausible; 0: neither). An exact fit beats everything. Otherwise the
+// more trusted reading wins, then a fit leaving trailing bytes (fewer than one
+// value per node: accepted with a warning; fewer such bytes first), then the
+// failure that got furthest, whose problem is the error. Ties go to the first
+// candidate in this fixed order, and a second exact fit is reported as an
+// "ambiguous" warning. The order, outermost first:
 //   solution files: plain Q, then OVERFLOW Q (Fortran only), then function
 //           layouts (only function layouts for *.f / *.fun or "function");
 //   binary: Fortran records before raw, little- before big-endian,
 //           multi-block before single-block, float32 before float64,
 //           no iblank before iblank;
 //   ASCII:  multi-block before single-block, no iblank before iblank.
+// iblank values are checked too (each within +-2^20, not all 0): that is what
+// tells an iblank layout from garbage after a file without one.
 // A 2D layout is tried only to explain a file no 3D layout fits; it is then
 // refused with a message saying so.
 //
@@ -57,6 +61,7 @@ enum Score : int {
   kBadDims = 20,        // a dimension is zero, negative or not a whole number
   kOverflow = 30,       // sizes overflow 64-bit arithmetic
   kDataMarker = 40,     // a data record marker disagrees with the layout
+  kEndMarker = 42,      // a record end marker disagrees with its start marker
   kBadContent = 45,     // values impossible for the layout (iblank, OVERFLOW nq)
   kTruncated = 50,      // the file ends inside a block
   kTrailing = 55,       // too many bytes after the last block
@@ -356,7 +361,7 @@ Plan plan_layout(const Source& src, const Candidate& c) {
         return false;
       }
       if (marker(pos + 4 + m) != m) {
-        fail(kDataMarker, block_prefix(b) + what + " record end marker says " + std::to_string(marker(pos + 4 + m)) +
+        fail(kEndMarker, block_prefix(b) + what + " record end marker says " + std::to_string(marker(pos + 4 + m)) +
                               ", its start marker " + std::to_string(m) + at_byte(src, pos + 4 + m));
         return false;
       }
@@ -555,11 +560,14 @@ std::vector<Candidate> enumerate(const Plot3DFormatHint& h, bool ascii, const st
   return out;
 }
 
-// Fits beat failures; among fits fewer trailing bytes win; among failures a
-// trusted header's problem wins, then the furthest-reaching one.
+// An exact fit beats everything. Otherwise the more trusted header wins (a
+// raw reading of a damaged Fortran file can fit by chance with a few trailing
+// bytes), then a fit with fewer trailing bytes, then the failure that got
+// furthest.
 std::tuple<int, int, int64_t> rank(const Plan& p) {
-  if (p.score >= kFitsTrailing) return {2, p.score, -p.trailing};
-  return {p.trust - 3, p.score, 0};
+  if (p.score == kFitsExact) return {3, 1, 0};
+  if (p.score == kFitsTrailing) return {p.trust, 1, -p.trailing};
+  return {p.trust, 0, p.score};
 }
 
 struct Detection {

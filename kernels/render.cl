@@ -1,9 +1,11 @@
-/* Tile rendering (thesis 5.4-5.5): one work-group per tile, one work-item per
-   pixel. Work-groups take tiles from a global atomic counter in the task
-   order (largest first). A tile's faces are staged through local memory in
-   chunks, with the edge setup of each triangle computed once per face per
-   tile (the face/edge cache). Each sample's crossings go to its intersection
-   list; the list is sorted by SPEC 6's total order and composited.
+/* Tile rendering (thesis 5.4-5.5): one work-group per tile. Work-groups
+   take tiles from a global atomic counter in the task order (largest first).
+   A tile's faces are staged through local memory in chunks: each triangle's
+   screen-space edge setup and its sample span inside the tile are computed
+   once per face per tile (the face/edge/span cache); then every cached
+   triangle is scanned over the samples of its span, and each crossing goes
+   to its sample's intersection list. Finally one work-item per pixel sorts
+   its samples' lists by SPEC 6's total order and composites them.
 
    Build options: GL_TILE (tile side), GL_SPP_SIDE (sqrt of samples per
    pixel), GL_CHUNK (faces staged at once), GL_PERSPECTIVE, GL_DOUBLE. */
@@ -12,108 +14,157 @@
 
 #define L_SIZE (GL_TILE * GL_TILE)
 #define SPP (GL_SPP_SIDE * GL_SPP_SIDE)
+#define TRIS (2 * GL_CHUNK)
+#define TS (GL_TILE * GL_SPP_SIDE) /* tile side in samples */
 
-/* One staged triangle. Edges k = 0, 1, 2 are (a,b), (b,c), (a,c) over the
-   vertices in ascending global index, each evaluated with the lower index
-   first so a shared edge gives the same bits in both triangles (SPEC 5).
-   mul[k] orients them: inside means mul[k] * E_k > 0 (or 0 with tie bit k). */
+/* The staged triangles, structure of arrays. Edges k = 0, 1, 2 are (a,b),
+   (b,c), (a,c) over the vertices in ascending global index, each evaluated
+   with the lower index first so a shared edge gives the same bits in both of
+   its triangles (SPEC 5). The orientation (+1/-1) is folded into the stored
+   direction, which negates exactly: inside means o_k > 0, or o_k == 0 with
+   tie bit k (top-left rule). */
 typedef struct {
-  real e0[3], e1[3], e2[3]; /* ortho: xa, ya, dx, dy split over e0..e2 + ed; persp: a, b, c */
-  real ed[3];
-  real z[3];                /* ortho: depth of a, b, c from the centre plane */
-  real px[3], py[3];        /* perspective: camera coordinates x, y of a, b, c (z in z[]) */
-  real s[3];
-  real mul[3];
-  gl_u32 key, meta, tie, valid;
-} Tri;
+  real ax[3][TRIS], ay[3][TRIS]; /* ortho: edge start; perspective: a, b of E = a x + b y - c */
+  real dx[3][TRIS], dy[3][TRIS]; /* ortho: oriented edge direction; perspective: dx = oriented c */
+  real vz[3][TRIS];              /* depth of a, b, c (ortho, from the centre plane); camera z (persp) */
+  real vx[3][TRIS], vy[3][TRIS]; /* perspective: camera x, y of a, b, c */
+  real vs[3][TRIS];              /* scalars of a, b, c */
+  gl_u32 key[TRIS], meta[TRIS], tie[TRIS];
+  int spanx[TRIS], spany[TRIS];  /* sample span in the tile: lo | hi << 16; empty: spanx = -1 */
+} TriCache;
 
 typedef struct {
   real t, s;
   gl_u32 key, meta;
 } Hit;
 
-inline void sort3(uint* v, int* p) {
-  /* ascending global index; p tracks the original corner */
+inline void sort3(uint* v) {
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 2 - i; ++j)
       if (v[j] > v[j + 1]) {
-        uint t = v[j]; v[j] = v[j + 1]; v[j + 1] = t;
-        int q = p[j]; p[j] = p[j + 1]; p[j + 1] = q;
+        const uint t = v[j];
+        v[j] = v[j + 1];
+        v[j + 1] = t;
       }
 }
 
 inline int top_left(real gx, real gy) { return gx > 0 || (gx == 0 && gy < 0); }
 
-/* Edge function of edge k at sample (x, y); pixel units (ortho) or
-   normalized image coordinates (perspective). */
-inline real edge_value(__local const Tri* tr, int k, real x, real y) {
-#ifdef GL_PERSPECTIVE
-  return tr->e0[k] * x + tr->e1[k] * y - tr->e2[k];
-#else
-  /* (xa, ya) = (e0, e1), (dx, dy) = (e2, ed) */
-  return tr->e2[k] * (y - tr->e1[k]) - tr->ed[k] * (x - tr->e0[k]);
-#endif
+/* Sample coordinates: global sample index -> image plane. */
+inline real sample_x(const int gsx) { return ((real)gsx + (real)0.5) / (real)GL_SPP_SIDE; }
+inline real sample_y(const int gsy, const GlFrame fr) {
+  return (real)fr.height - ((real)gsy + (real)0.5) / (real)GL_SPP_SIDE;
 }
 
-inline void setup_tri(__local Tri* tr, const GlFace f, const int which, const uint face_index,
-                      __global const real* nodes, const GlFrame fr) {
+/* Edge setup of triangle `which` of face f into slot q of the cache. */
+inline void setup_tri(__local TriCache* tc, const int q, const GlFace f, const int which, const uint face_index,
+                      __global const real* nodes, const GlFrame fr, const int tile_sx, const int tile_sy) {
   uint v[3];
   v[0] = f.v[0];
   v[1] = f.v[which == 0 ? 1 : 2];
   v[2] = f.v[which == 0 ? 2 : 3];
-  int p[3] = {0, 1, 2};
-  sort3(v, p);
+  sort3(v);
   real X[3], Y[3], Z[3];
   for (int c = 0; c < 3; ++c) {
     X[c] = nodes[4 * v[c]];
     Y[c] = nodes[4 * v[c] + 1];
     Z[c] = nodes[4 * v[c] + 2];
-    tr->s[c] = nodes[4 * v[c] + 3];
-    tr->z[c] = Z[c];
-    tr->px[c] = X[c];
-    tr->py[c] = Y[c];
+    tc->vs[c][q] = nodes[4 * v[c] + 3];
+    tc->vz[c][q] = Z[c];
+    tc->vx[c][q] = X[c];
+    tc->vy[c][q] = Y[c];
   }
   const int ea[3] = {0, 1, 0}, eb[3] = {1, 2, 2};
   const real sgn[3] = {1, 1, -1}; /* cyclic a->b->c->a: edge (a,c) runs backwards */
   real sigma;
+  real ca[3], cb[3], cc[3], cd[3];
 #ifdef GL_PERSPECTIVE
-  real nx[3], ny[3], nz[3];
   for (int k = 0; k < 3; ++k) {
     const int a = ea[k], b = eb[k];
-    nx[k] = Y[a] * Z[b] - Z[a] * Y[b];
-    ny[k] = Z[a] * X[b] - X[a] * Z[b];
-    nz[k] = X[a] * Y[b] - Y[a] * X[b];
-    tr->e0[k] = nx[k] * (real)fr.persp_w;
-    tr->e1[k] = ny[k] * (real)fr.persp_h;
-    tr->e2[k] = nz[k];
+    ca[k] = (Y[a] * Z[b] - Z[a] * Y[b]) * (real)fr.persp_w;
+    cb[k] = (Z[a] * X[b] - X[a] * Z[b]) * (real)fr.persp_h;
+    cc[k] = X[a] * Y[b] - Y[a] * X[b];
   }
-  const real det = nx[0] * X[2] + ny[0] * Y[2] + nz[0] * Z[2];
+  const real det = (Y[0] * Z[1] - Z[0] * Y[1]) * X[2] + (Z[0] * X[1] - X[0] * Z[1]) * Y[2] +
+                   (X[0] * Y[1] - Y[0] * X[1]) * Z[2];
   sigma = det > 0 ? 1 : det < 0 ? -1 : 0;
 #else
   for (int k = 0; k < 3; ++k) {
     const int a = ea[k], b = eb[k];
-    tr->e0[k] = X[a];
-    tr->e1[k] = Y[a];
-    tr->e2[k] = X[b] - X[a];
-    tr->ed[k] = Y[b] - Y[a];
+    ca[k] = X[a];
+    cb[k] = Y[a];
+    cc[k] = X[b] - X[a];
+    cd[k] = Y[b] - Y[a];
   }
-  const real area = tr->e2[0] * (Y[2] - Y[0]) - tr->ed[0] * (X[2] - X[0]);
+  const real area = cc[0] * (Y[2] - Y[0]) - cd[0] * (X[2] - X[0]);
   sigma = area > 0 ? 1 : area < 0 ? -1 : 0;
 #endif
   uint tie = 0;
   for (int k = 0; k < 3; ++k) {
-    tr->mul[k] = sigma * sgn[k];
+    const real m = sigma * sgn[k];
 #ifdef GL_PERSPECTIVE
-    const real gx = tr->mul[k] * tr->e0[k], gy = tr->mul[k] * tr->e1[k];
+    /* o = m (a x + b y - c): store m a, m b, m c (exact negations). */
+    tc->ax[k][q] = m * ca[k];
+    tc->ay[k][q] = m * cb[k];
+    tc->dx[k][q] = m * cc[k];
+    tc->dy[k][q] = 0;
+    const real gx = m * ca[k], gy = m * cb[k];
 #else
-    const real gx = -tr->mul[k] * tr->ed[k], gy = tr->mul[k] * tr->e2[k];
+    /* o = m (dx (y - ya) - dy (x - xa)) = (m dx)(y - ya) - (m dy)(x - xa) exactly. */
+    tc->ax[k][q] = ca[k];
+    tc->ay[k][q] = cb[k];
+    tc->dx[k][q] = m * cc[k];
+    tc->dy[k][q] = m * cd[k];
+    const real gx = -m * cd[k], gy = m * cc[k];
 #endif
     if (top_left(gx, gy)) tie |= 1u << k;
   }
-  tr->tie = tie;
-  tr->valid = sigma != 0;
-  tr->key = face_index * 2u + (uint)which;
-  tr->meta = (f.block & 0xffffu) | ((uint)(f.kind & 0xffff) << 16);
+  tc->tie[q] = tie;
+  tc->key[q] = face_index * 2u + (uint)which;
+  tc->meta[q] = (f.block & 0xffffu) | ((uint)(f.kind & 0xffff) << 16);
+
+  /* Sample span inside the tile (conservative by 1/64 sample). */
+  int spanx = -1, spany = -1;
+  if (sigma != 0) {
+    int x0 = 0, y0 = 0, x1 = TS - 1, y1 = TS - 1;
+#ifdef GL_PERSPECTIVE
+    const int straddle = !((Z[0] < 0 && Z[1] < 0 && Z[2] < 0) || (Z[0] > 0 && Z[1] > 0 && Z[2] > 0));
+    if (!straddle) {
+      real xmin = REAL_MAX, xmax = -REAL_MAX, ymin = REAL_MAX, ymax = -REAL_MAX;
+      int ok = 1;
+      for (int c = 0; c < 3; ++c) {
+        const real px = (X[c] / (-Z[c]) / (real)fr.persp_w + (real)0.5) * fr.width;
+        const real py = (Y[c] / (-Z[c]) / (real)fr.persp_h + (real)0.5) * fr.height;
+        ok = ok && isfinite(px) && isfinite(py);
+        xmin = fmin(xmin, px); xmax = fmax(xmax, px); ymin = fmin(ymin, py); ymax = fmax(ymax, py);
+      }
+      if (ok) {
+#else
+    {
+      const real xmin = fmin(X[0], fmin(X[1], X[2])), xmax = fmax(X[0], fmax(X[1], X[2]));
+      const real ymin = fmin(Y[0], fmin(Y[1], Y[2])), ymax = fmax(Y[0], fmax(Y[1], Y[2]));
+      {
+#endif
+        const real mg = (real)(1.0 / 64.0);
+        const real sh = (real)fr.height * GL_SPP_SIDE;
+        const real fx0 = ceil(xmin * GL_SPP_SIDE - (real)0.5 - mg) - tile_sx;
+        const real fx1 = floor(xmax * GL_SPP_SIDE - (real)0.5 + mg) - tile_sx;
+        const real fy0 = ceil(sh - (real)0.5 - ymax * GL_SPP_SIDE - mg) - tile_sy;
+        const real fy1 = floor(sh - (real)0.5 - ymin * GL_SPP_SIDE + mg) - tile_sy;
+        x0 = (int)fmax(fx0, (real)0);
+        y0 = (int)fmax(fy0, (real)0);
+        x1 = (int)fmin(fx1, (real)(TS - 1));
+        y1 = (int)fmin(fy1, (real)(TS - 1));
+        if (fx1 < 0 || fy1 < 0 || fx0 > TS - 1 || fy0 > TS - 1) x1 = -1;
+      }
+    }
+    if (x0 <= x1 && y0 <= y1) {
+      spanx = x0 | (x1 << 16);
+      spany = y0 | (y1 << 16);
+    }
+  }
+  tc->spanx[q] = spanx;
+  tc->spany[q] = spany;
 }
 
 /* Sort key order of SPEC 6: t, then walls first, then face index. */
@@ -155,12 +206,14 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
                   __constant const float* wall_colors,
                   __global Hit* scratch, __global float* rgba, __global float* zbuf, __global float* nbuf,
                   __global uint* tile_need, __global uint* tile_stats, __global uint* group_work) {
-  __local Tri tris[2 * GL_CHUNK];
+  __local TriCache tc;
+  __local uint lcnt[L_SIZE * SPP];
   __local uint slot;
   __local uint l_hits, l_nonempty, l_need;
   const uint lid = get_local_id(0);
   const int lx = (int)(lid % GL_TILE), ly = (int)(lid / GL_TILE);
-  __global Hit* mylists = scratch + ((size_t)get_group_id(0) * L_SIZE + lid) * SPP * (size_t)fr.capacity;
+  /* Sample ls of this group's tile has its list at lists + ls * capacity. */
+  __global Hit* lists = scratch + (size_t)get_group_id(0) * L_SIZE * SPP * (size_t)fr.capacity;
   const real t0 = -t_center; /* t = 0 in list coordinates */
   uint work = 0;
 
@@ -171,16 +224,16 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
       l_nonempty = 0;
       l_need = 0;
     }
+    for (int sm = 0; sm < SPP; ++sm) lcnt[lid * SPP + sm] = 0;
     barrier(CLK_LOCAL_MEM_FENCE);
     const uint my_slot = slot;
     if (my_slot >= task_end) break;
     const uint tile = tasks[my_slot];
     const int tx = (int)(tile % (uint)fr.tiles_x), ty = (int)(tile / (uint)fr.tiles_x);
+    const int tile_sx = tx * TS, tile_sy = ty * TS;
     const int pi = tx * GL_TILE + lx, pj = ty * GL_TILE + ly;
     const int in_image = pi < fr.width && pj < fr.height;
     const uint nf = counts[tile], first = offsets[tile];
-    int cnt[SPP];
-    for (int q = 0; q < SPP; ++q) cnt[q] = 0;
     work += nf;
 
     for (uint base = 0; base < nf; base += GL_CHUNK) {
@@ -188,60 +241,76 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
       barrier(CLK_LOCAL_MEM_FENCE);
       for (uint q = lid; q < 2 * chunk; q += L_SIZE) {
         const uint fi = refs[first + base + q / 2];
-        setup_tri(&tris[q], faces[fi], (int)(q & 1), fi, nodes, fr);
+        setup_tri(&tc, (int)q, faces[fi], (int)(q & 1), fi, nodes, fr, tile_sx, tile_sy);
       }
       barrier(CLK_LOCAL_MEM_FENCE);
-      if (!in_image) continue;
-      for (uint q = 0; q < 2 * chunk; ++q) {
-        __local const Tri* tr = &tris[q];
-        if (!tr->valid) continue;
-        for (int sm = 0; sm < SPP; ++sm) {
-          const real X = (real)pi + ((real)(sm % GL_SPP_SIDE) + (real)0.5) / (real)GL_SPP_SIDE;
-          const real Yup = (real)fr.height - ((real)pj + ((real)(sm / GL_SPP_SIDE) + (real)0.5) / (real)GL_SPP_SIDE);
+      /* Scan each cached triangle over the samples of its span. */
+      for (uint q = lid; q < 2 * chunk; q += L_SIZE) {
+        const int spanx = tc.spanx[q], spany = tc.spany[q];
+        if (spanx < 0) continue;
+        const int x0 = spanx & 0xffff, x1 = spanx >> 16, y0 = spany & 0xffff, y1 = spany >> 16;
+        const uint tie = tc.tie[q];
+        for (int sy = y0; sy <= y1; ++sy) {
+          const int gsy = tile_sy + sy;
+          if (gsy >= fr.height * GL_SPP_SIDE) break;
+          const real Yup = sample_y(gsy, fr);
+          for (int sx = x0; sx <= x1; ++sx) {
+            const int gsx = tile_sx + sx;
+            if (gsx >= fr.width * GL_SPP_SIDE) break;
+            const real X = sample_x(gsx);
 #ifdef GL_PERSPECTIVE
-          const real x = X / (real)fr.width - (real)0.5, y = Yup / (real)fr.height - (real)0.5;
+            const real x = X / (real)fr.width - (real)0.5, y = Yup / (real)fr.height - (real)0.5;
 #else
-          const real x = X, y = Yup;
+            const real x = X, y = Yup;
 #endif
-          real o[3];
-          int front = 1, back = 1;
-          for (int k = 0; k < 3; ++k) {
-            o[k] = tr->mul[k] * edge_value(tr, k, x, y);
-            const int tk = (tr->tie >> k) & 1;
-            front = front && (o[k] > 0 || (o[k] == 0 && tk));
-            back = back && (o[k] < 0 || (o[k] == 0 && !tk));
-          }
+            real o[3];
+            int front = 1, back = 1;
+            for (int k = 0; k < 3; ++k) {
+#ifdef GL_PERSPECTIVE
+              o[k] = tc.ax[k][q] * x + tc.ay[k][q] * y - tc.dx[k][q];
+#else
+              o[k] = tc.dx[k][q] * (y - tc.ay[k][q]) - tc.dy[k][q] * (x - tc.ax[k][q]);
+#endif
+              const int tk = (tie >> k) & 1;
+              front = front && (o[k] > 0 || (o[k] == 0 && tk));
+              back = back && (o[k] < 0 || (o[k] == 0 && !tk));
+            }
 #ifndef GL_PERSPECTIVE
-          back = 0;
+            back = 0;
 #endif
-          if (!front && !back) continue;
-          if (back) {
-            o[0] = -o[0];
-            o[1] = -o[1];
-            o[2] = -o[2];
-          }
-          const real sum = o[0] + o[1] + o[2];
-          if (!(sum > 0)) continue;
-          /* o[1] is opposite vertex a, o[2] opposite b, o[0] opposite c. */
-          const real ba = o[1] / sum, bb = o[2] / sum, bc = o[0] / sum;
-          Hit h;
-          h.s = ba * tr->s[0] + bb * tr->s[1] + bc * tr->s[2];
+            if (!front && !back) continue;
+            if (back) {
+              o[0] = -o[0];
+              o[1] = -o[1];
+              o[2] = -o[2];
+            }
+            const real sum = o[0] + o[1] + o[2];
+            if (!(sum > 0)) continue;
+            /* o[1] is opposite vertex a, o[2] opposite b, o[0] opposite c. */
+            const real ba = o[1] / sum, bb = o[2] / sum, bc = o[0] / sum;
+            Hit h;
+            h.s = ba * tc.vs[0][q] + bb * tc.vs[1][q] + bc * tc.vs[2][q];
 #ifdef GL_PERSPECTIVE
-          const real Px = ba * tr->px[0] + bb * tr->px[1] + bc * tr->px[2];
-          const real Py = ba * tr->py[0] + bb * tr->py[1] + bc * tr->py[2];
-          const real Pz = ba * tr->z[0] + bb * tr->z[1] + bc * tr->z[2];
-          const real dx = x * (real)fr.persp_w, dy = y * (real)fr.persp_h;
-          h.t = (Px * dx + Py * dy - Pz) / sqrt(dx * dx + dy * dy + (real)1);
+            const real Px = ba * tc.vx[0][q] + bb * tc.vx[1][q] + bc * tc.vx[2][q];
+            const real Py = ba * tc.vy[0][q] + bb * tc.vy[1][q] + bc * tc.vy[2][q];
+            const real Pz = ba * tc.vz[0][q] + bb * tc.vz[1][q] + bc * tc.vz[2][q];
+            const real ddx = x * (real)fr.persp_w, ddy = y * (real)fr.persp_h;
+            h.t = (Px * ddx + Py * ddy - Pz) / sqrt(ddx * ddx + ddy * ddy + (real)1);
 #else
-          h.t = ba * tr->z[0] + bb * tr->z[1] + bc * tr->z[2];
+            h.t = ba * tc.vz[0][q] + bb * tc.vz[1][q] + bc * tc.vz[2][q];
 #endif
-          h.key = tr->key;
-          h.meta = tr->meta;
-          const int c = cnt[sm]++;
-          if (c < fr.capacity) mylists[(size_t)sm * fr.capacity + c] = h;
+            h.key = tc.key[q];
+            h.meta = tc.meta[q];
+            /* The local sample index keeps a pixel's samples together. */
+            const int px = sx / GL_SPP_SIDE, py = sy / GL_SPP_SIDE;
+            const int ls = (py * GL_TILE + px) * SPP + (sy % GL_SPP_SIDE) * GL_SPP_SIDE + (sx % GL_SPP_SIDE);
+            const uint c = atomic_inc(&lcnt[ls]);
+            if (c < (uint)fr.capacity) lists[(size_t)ls * fr.capacity + c] = h;
+          }
         }
       }
     }
+    barrier(CLK_LOCAL_MEM_FENCE);
 
     /* Composite each sample; the pixel is the mean of its samples. */
     if (in_image) {
@@ -250,15 +319,19 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
       real ncross = 0;
       uint hits = 0, nonempty = 0, need = 0;
       for (int sm = 0; sm < SPP; ++sm) {
-        const int n = cnt[sm];
+        const int ls = (int)lid * SPP + sm;
+        const int n = (int)lcnt[ls];
         hits += (uint)n;
         nonempty += n > 0;
         if (n > fr.capacity) {
           need = max(need, (uint)n);
           continue;
         }
-        __global Hit* list = mylists + (size_t)sm * fr.capacity;
-        for (int a = 1; a < n; ++a) { /* insertion sort: lists arrive nearly ordered */
+        __global Hit* list = lists + (size_t)ls * fr.capacity;
+#ifdef GL_EXPERIMENT_NO_COMPOSITE
+        continue;
+#endif
+        for (int a = 1; a < n; ++a) { /* insertion sort */
           const Hit h = list[a];
           int b = a - 1;
           while (b >= 0 && hit_before(h, list[b])) {
@@ -267,8 +340,11 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
           }
           list[b + 1] = h;
         }
-        const real X = (real)pi + ((real)(sm % GL_SPP_SIDE) + (real)0.5) / (real)GL_SPP_SIDE;
-        const real Yup = (real)fr.height - ((real)pj + ((real)(sm / GL_SPP_SIDE) + (real)0.5) / (real)GL_SPP_SIDE);
+#ifdef GL_EXPERIMENT_NO_SHADE
+        continue;
+#endif
+        const real X = sample_x(pi * GL_SPP_SIDE + sm % GL_SPP_SIDE);
+        const real Yup = sample_y(pj * GL_SPP_SIDE + sm / GL_SPP_SIDE, fr);
         real T = 1, C[3] = {0, 0, 0};
         real z = INFINITY;
         int odd = 0, stopped = 0;
