@@ -176,25 +176,74 @@ inline int hit_before(const Hit a, const Hit b) {
 }
 
 /* Piecewise-linear lookup; at a step the value after the step holds. */
-inline float tf_scalar(__constant const float* pts, const int n, const int stride, const int comp, const float u) {
-  if (u < pts[0]) return pts[comp];
-  int i = 0;
-  while (i + 1 < n && pts[(i + 1) * stride] <= u) ++i;
-  if (i + 1 >= n) return pts[i * stride + comp];
-  const float u0 = pts[i * stride], u1 = pts[(i + 1) * stride];
-  const float f = (u - u0) / (u1 - u0);
-  return pts[i * stride + comp] + f * (pts[(i + 1) * stride + comp] - pts[i * stride + comp]);
+/* Index of the piecewise-linear interval holding u: the last point with
+   u_i <= u (so at a step the value after the step holds), or -1 before the
+   first point. */
+inline int tf_interval(__constant const float* pts, const int n, const int stride, const float u) {
+  int i = -1;
+  for (int k = 0; k < n; ++k) i = pts[k * stride] <= u ? k : i;
+  return i;
 }
+
+/* Weight of point i+1 inside interval i (0 at and beyond the ends). */
+inline float tf_weight(__constant const float* pts, const int n, const int stride, const int i, const float u) {
+  if (i < 0 || i + 1 >= n) return 0.0f;
+  const float u0 = pts[i * stride], u1 = pts[(i + 1) * stride];
+  return (u - u0) / (u1 - u0);
+}
+
+#ifndef GL_DOUBLE
+/* Inlined float log and exp (PoCL's are out-of-line calls that dominated the
+   compositing loop): range reduction plus polynomials, accurate to a few ulp,
+   well inside SPEC's float tolerances. */
+inline float gl_log(float x) {
+  /* x = m 2^e with m in [sqrt(1/2), sqrt(2)); x is positive and normal here */
+  const int bits = as_int(x);
+  int e = ((bits >> 23) & 0xff) - 127;
+  float m = as_float((bits & 0x007fffff) | 0x3f800000); /* [1, 2) */
+  if (m > 1.41421356f) {
+    m *= 0.5f;
+    e += 1;
+  }
+  const float s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
+  const float p = 2.0f * s * (1.0f + s2 * (1.0f / 3.0f + s2 * (0.2f + s2 * (1.0f / 7.0f + s2 * (1.0f / 9.0f)))));
+  return p + (float)e * 0.69314718f;
+}
+inline float gl_exp(float x) {
+  if (x < -87.0f) return 0.0f;
+  const float n = rint(x * 1.44269504f);
+  const float r = (x - n * 0.693359375f) + n * 2.12194440e-4f;
+  const float p = 1.0f + r * (1.0f + r * (0.5f + r * (1.0f / 6.0f + r * (1.0f / 24.0f + r * (1.0f / 120.0f + r * (1.0f / 720.0f))))));
+  return p * as_float(((int)n + 127) << 23); /* n in [-126, 0] here */
+}
+/* 1 - exp(-x) for x >= 0 without cancellation for small x. */
+inline float gl_one_minus_exp_neg(float x) {
+  if (x < 0.0625f) return x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f - x * (1.0f / 720.0f))))));
+  return 1.0f - gl_exp(-x);
+}
+#define GL_LOG gl_log
+#define GL_ALPHA gl_one_minus_exp_neg
+#else
+#define GL_LOG log
+#define GL_ALPHA(x) (-expm1(-(x)))
+#endif
 
 inline void tf_eval(__constant const float* color, __constant const float* opacity, const GlFrame fr,
                     const real s, real* rho, real* c) {
+#ifdef GL_EXPERIMENT_FLAT_TF
+  *rho = s; c[0] = s; c[1] = s; c[2] = s; return;
+#endif
   float u = (float)((s - (real)fr.range0) * (real)fr.inv_range);
   u = fr.inv_range == 0 ? 0.0f : clamp(u, 0.0f, 1.0f);
-  const float a = tf_scalar(opacity, fr.n_opacity, 2, 1, u);
-  *rho = -log((real)1 - (real)fmin(a, 1.0f - 1e-6f)) * (real)fr.inv_unit_distance;
-  c[0] = tf_scalar(color, fr.n_color, 4, 1, u);
-  c[1] = tf_scalar(color, fr.n_color, 4, 2, u);
-  c[2] = tf_scalar(color, fr.n_color, 4, 3, u);
+  const int io = tf_interval(opacity, fr.n_opacity, 2, u);
+  const int jo = max(io, 0), ko = min(io + 1, fr.n_opacity - 1);
+  const float fo = tf_weight(opacity, fr.n_opacity, 2, io, u);
+  const float a = opacity[2 * jo + 1] + fo * (opacity[2 * ko + 1] - opacity[2 * jo + 1]);
+  *rho = -GL_LOG((real)1 - (real)fmin(a, 1.0f - 1e-6f)) * (real)fr.inv_unit_distance;
+  const int ic = tf_interval(color, fr.n_color, 4, u);
+  const int jc = max(ic, 0), kc = min(ic + 1, fr.n_color - 1);
+  const float fc = tf_weight(color, fr.n_color, 4, ic, u);
+  for (int ch = 1; ch <= 3; ++ch) c[ch - 1] = color[4 * jc + ch] + fc * (color[4 * kc + ch] - color[4 * jc + ch]);
 }
 
 __kernel __attribute__((reqd_work_group_size(L_SIZE, 1, 1)))
@@ -287,7 +336,8 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
             const real sum = o[0] + o[1] + o[2];
             if (!(sum > 0)) continue;
             /* o[1] is opposite vertex a, o[2] opposite b, o[0] opposite c. */
-            const real ba = o[1] / sum, bb = o[2] / sum, bc = o[0] / sum;
+            const real inv = (real)1 / sum;
+            const real ba = o[1] * inv, bb = o[2] * inv, bc = o[0] * inv;
             Hit h;
             h.s = ba * tc.vs[0][q] + bb * tc.vs[1][q] + bc * tc.vs[2][q];
 #ifdef GL_PERSPECTIVE
@@ -364,7 +414,7 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
             }
             const real len = h.t - ts;
             if (len > 0) {
-              const real alpha = (real)1 - exp(-(r0 + rho) * (real)0.5 * len);
+              const real alpha = GL_ALPHA((r0 + rho) * (real)0.5 * len);
               for (int ch = 0; ch < 3; ++ch) C[ch] += T * (c0[ch] + c[ch]) * (real)0.5 * alpha;
               T *= (real)1 - alpha;
               z = fmin(z, ts);
