@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Frame benchmark of the anchor scenes at 256x256 and 512x512: median of N
+# frames after a warm-up, per phase, with peak memory, the machine and the
+# device. Writes bench/results/frames-<host>.md (and .json beside it).
+#   bench/run_frames.sh [BUILD_DIR] [REPEAT]
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${1:-$here/build}"
+repeat="${2:-7}"
+shared="$here/../shared/scenes"
+gl="$build/gridlight"
+[ -x "$gl" ] || { echo "build first: cmake --build $build --target gridlight" >&2; exit 1; }
+mkdir -p "$here/bench/results"
+host="$(hostname -s 2>/dev/null || echo machine)"
+out="$here/bench/results/frames-$host.md"
+json="$here/bench/results/frames-$host.json"
+cpu="$(lscpu | sed -n 's/^Model name:[ ]*//p' | head -1)"
+cores="$(nproc)"
+mem="$(free -g | awk '/^Mem:/ {print $2}') GiB"
+device="$("$gl" devices | head -2 | tr '\n' ' ' | sed 's/  */ /g')"
+commit="$(git -C "$here" rev-parse --short HEAD 2>/dev/null || echo unknown)"
+{
+  echo "# Frame benchmark"
+  echo
+  echo "- date: $(date -u +%Y-%m-%dT%H:%MZ), commit $commit"
+  echo "- machine: $cpu, $cores cores, $mem"
+  echo "- device: $device"
+  echo "- method: \`gridlight bench SCENE --repeat $repeat\`: grid set up once, one warm-up frame, then the median of $repeat frames; peak memory is the process's VmHWM"
+  echo
+  echo "| scene | image | transform ms | view sort ms | task order ms | render ms | frame ms | peak MiB | faces in image | refs | depth complexity |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|"
+} > "$out"
+echo "[" > "$json"
+first=1
+for scene in bluntfin_anchor post_anchor; do
+  for size in 256 512; do
+    r="$("$gl" bench "$shared/$scene.json" --repeat "$repeat" --set image.width=$size --set image.height=$size)"
+    [ $first -eq 1 ] || echo "," >> "$json"
+    first=0
+    echo "$r" >> "$json"
+    python3 - "$scene" "$size" "$r" >> "$out" <<'PY'
+import json, sys
+scene, size, r = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
+m = r["median_ms"]
+print(f"| {scene} | {size}x{size} | {m['transform']:.2f} | {m['view_sort']:.2f} | {m['task_order']:.2f} | "
+      f"{m['render']:.1f} | {m['frame']:.1f} | {r['peak_rss_mib']:.0f} | {r['faces_in_image']} | "
+      f"{r['face_references']} | {r['depth_complexity']:.1f} |")
+PY
+  done
+done
+echo "]" >> "$json"
+cat "$out"
