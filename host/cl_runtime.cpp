@@ -1,5 +1,7 @@
 #include "host/cl_runtime.h"
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdlib>
 #include <sstream>
 
@@ -135,6 +137,17 @@ ClRuntime::ClRuntime(int index) {
                       std::to_string(all.size()) + " (see `gridlight devices`)");
   info_ = all[size_t(index)].info;
   device_ = all[size_t(index)].device;
+  if (const char* cap = std::getenv("GRIDLIGHT_DEVICE_MEMORY_MB"); cap && *cap) {
+    char* end = nullptr;
+    errno = 0;
+    const unsigned long long mb = std::strtoull(cap, &end, 10);
+    if (*end != '\0' || cap[0] == '-' || mb == 0 || errno == ERANGE || mb > (uint64_t(1) << 40))
+      throw DeviceError(std::string("GRIDLIGHT_DEVICE_MEMORY_MB: must be a positive number of MiB, found '") + cap +
+                        "'");
+    memory_cap_ = uint64_t(mb) * 1024 * 1024;
+    info_.global_mem = std::min(info_.global_mem, memory_cap_);
+    info_.max_alloc = std::min(info_.max_alloc, memory_cap_);
+  }
   cl_int err = CL_SUCCESS;
   context_ = cl::Context(device_, nullptr, nullptr, nullptr, &err);
   cl_check(err, "clCreateContext");
@@ -186,6 +199,7 @@ void ClRuntime::check_alloc(uint64_t bytes, const std::string& what) const {
     m << "too little device memory for " << what << ": needs " << bytes / (1024.0 * 1024.0)
       << " MiB in one buffer, " << info_.name << " allows " << info_.max_alloc / (1024.0 * 1024.0)
       << " MiB per buffer (" << info_.global_mem / (1024.0 * 1024.0) << " MiB in all)";
+    if (memory_cap_) m << ", capped by GRIDLIGHT_DEVICE_MEMORY_MB=" << memory_cap_ / (1024 * 1024);
     throw DeviceError(m.str());
   }
 }

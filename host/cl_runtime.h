@@ -34,6 +34,9 @@ const char* cl_error_name(cl_int err);
 class ClRuntime {
  public:
   // index < 0: the GRIDLIGHT_DEVICE environment variable if set, else device 0.
+  // GRIDLIGHT_DEVICE_MEMORY_MB=N, when set, caps info().global_mem and
+  // info().max_alloc at N MiB (to rehearse small devices and test the
+  // out-of-memory path); check_alloc then names the variable.
   explicit ClRuntime(int index = -1);
 
   const DeviceInfo& info() const { return info_; }
@@ -53,6 +56,7 @@ class ClRuntime {
 
  private:
   DeviceInfo info_;
+  uint64_t memory_cap_ = 0;  // bytes from GRIDLIGHT_DEVICE_MEMORY_MB; 0: none
   cl::Device device_;
   cl::Context context_;
   cl::CommandQueue queue_;

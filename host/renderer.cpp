@@ -87,9 +87,6 @@ class RendererImpl : public RendererBase {
     const bool dbl = std::is_same<Real, double>::value;
     if (dbl && !rt.info().fp64)
       throw DeviceError("render.precision: double needs fp64, which " + rt.info().name + " does not offer");
-    if (scene.render.optical_model != "averaged")
-      throw InputError("render.optical_model: '" + scene.render.optical_model +
-                       "' is not implemented yet in this build; use \"averaged\"");
     if (!scene.geometry.empty()) throw InputError("geometry: embedded geometry is not implemented yet in this build");
     if (grid_.blocks.size() > 0xffff)
       throw InputError(grid_.path + ": more than 65535 blocks, more than the renderer indexes");
@@ -143,6 +140,11 @@ class RendererImpl : public RendererBase {
     fr_.perspective = cam_.perspective;
     fr_.n_blocks = int(grid_.blocks.size());
     fr_.termination = float(scene.render.termination);
+    fr_.optical_model = scene.render.optical_model == "exact" ? GL_MODEL_EXACT : GL_MODEL_AVERAGED;
+    // Gauss-Legendre points per sub-interval of the exact model; the
+    // environment override exists to check convergence (2, 4 or 8).
+    fr_.quadrature = 4;
+    if (const char* env = std::getenv("GRIDLIGHT_EXACT_QUADRATURE")) fr_.quadrature = std::atoi(env);
     fr_.inv_unit_distance = float(1.0 / unit);
     fr_.range0 = float(r0);
     fr_.inv_range = r1 > r0 ? float(1.0 / (r1 - r0)) : 0.0f;

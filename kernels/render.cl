@@ -11,6 +11,7 @@
    pixel), GL_CHUNK (faces staged at once), GL_PERSPECTIVE, GL_DOUBLE. */
 #include "shared/frame.h"
 #include "shared/real.h"
+#include "composite.h"
 
 #define L_SIZE (GL_TILE * GL_TILE)
 #define SPP (GL_SPP_SIDE * GL_SPP_SIDE)
@@ -32,11 +33,6 @@ typedef struct {
   gl_u32 key[TRIS], meta[TRIS], tie[TRIS];
   int spanx[TRIS], spany[TRIS];  /* sample span in the tile: lo | hi << 16; empty: spanx = -1 */
 } TriCache;
-
-typedef struct {
-  real t, s;
-  gl_u32 key, meta;
-} Hit;
 
 inline void sort3(uint* v) {
   for (int i = 0; i < 2; ++i)
@@ -165,85 +161,6 @@ inline void setup_tri(__local TriCache* tc, const int q, const GlFace f, const i
   }
   tc->spanx[q] = spanx;
   tc->spany[q] = spany;
-}
-
-/* Sort key order of SPEC 6: t, then walls first, then face index. */
-inline int hit_before(const Hit a, const Hit b) {
-  if (a.t != b.t) return a.t < b.t;
-  const int wa = ((a.meta >> 16) & 0xf) == GL_FACE_WALL, wb = ((b.meta >> 16) & 0xf) == GL_FACE_WALL;
-  if (wa != wb) return wa;
-  return a.key < b.key;
-}
-
-/* Piecewise-linear lookup; at a step the value after the step holds. */
-/* Index of the piecewise-linear interval holding u: the last point with
-   u_i <= u (so at a step the value after the step holds), or -1 before the
-   first point. */
-inline int tf_interval(__constant const float* pts, const int n, const int stride, const float u) {
-  int i = -1;
-  for (int k = 0; k < n; ++k) i = pts[k * stride] <= u ? k : i;
-  return i;
-}
-
-/* Weight of point i+1 inside interval i (0 at and beyond the ends). */
-inline float tf_weight(__constant const float* pts, const int n, const int stride, const int i, const float u) {
-  if (i < 0 || i + 1 >= n) return 0.0f;
-  const float u0 = pts[i * stride], u1 = pts[(i + 1) * stride];
-  return (u - u0) / (u1 - u0);
-}
-
-#ifndef GL_DOUBLE
-/* Inlined float log and exp (PoCL's are out-of-line calls that dominated the
-   compositing loop): range reduction plus polynomials, accurate to a few ulp,
-   well inside SPEC's float tolerances. */
-inline float gl_log(float x) {
-  /* x = m 2^e with m in [sqrt(1/2), sqrt(2)); x is positive and normal here */
-  const int bits = as_int(x);
-  int e = ((bits >> 23) & 0xff) - 127;
-  float m = as_float((bits & 0x007fffff) | 0x3f800000); /* [1, 2) */
-  if (m > 1.41421356f) {
-    m *= 0.5f;
-    e += 1;
-  }
-  const float s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
-  const float p = 2.0f * s * (1.0f + s2 * (1.0f / 3.0f + s2 * (0.2f + s2 * (1.0f / 7.0f + s2 * (1.0f / 9.0f)))));
-  return p + (float)e * 0.69314718f;
-}
-inline float gl_exp(float x) {
-  if (x < -87.0f) return 0.0f;
-  const float n = rint(x * 1.44269504f);
-  const float r = (x - n * 0.693359375f) + n * 2.12194440e-4f;
-  const float p = 1.0f + r * (1.0f + r * (0.5f + r * (1.0f / 6.0f + r * (1.0f / 24.0f + r * (1.0f / 120.0f + r * (1.0f / 720.0f))))));
-  return p * as_float(((int)n + 127) << 23); /* n in [-126, 0] here */
-}
-/* 1 - exp(-x) for x >= 0 without cancellation for small x. */
-inline float gl_one_minus_exp_neg(float x) {
-  if (x < 0.0625f) return x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f - x * (1.0f / 720.0f))))));
-  return 1.0f - gl_exp(-x);
-}
-#define GL_LOG gl_log
-#define GL_ALPHA gl_one_minus_exp_neg
-#else
-#define GL_LOG log
-#define GL_ALPHA(x) (-expm1(-(x)))
-#endif
-
-inline void tf_eval(__constant const float* color, __constant const float* opacity, const GlFrame fr,
-                    const real s, real* rho, real* c) {
-#ifdef GL_EXPERIMENT_FLAT_TF
-  *rho = s; c[0] = s; c[1] = s; c[2] = s; return;
-#endif
-  float u = (float)((s - (real)fr.range0) * (real)fr.inv_range);
-  u = fr.inv_range == 0 ? 0.0f : clamp(u, 0.0f, 1.0f);
-  const int io = tf_interval(opacity, fr.n_opacity, 2, u);
-  const int jo = max(io, 0), ko = min(io + 1, fr.n_opacity - 1);
-  const float fo = tf_weight(opacity, fr.n_opacity, 2, io, u);
-  const float a = opacity[2 * jo + 1] + fo * (opacity[2 * ko + 1] - opacity[2 * jo + 1]);
-  *rho = -GL_LOG((real)1 - (real)fmin(a, 1.0f - 1e-6f)) * (real)fr.inv_unit_distance;
-  const int ic = tf_interval(color, fr.n_color, 4, u);
-  const int jc = max(ic, 0), kc = min(ic + 1, fr.n_color - 1);
-  const float fc = tf_weight(color, fr.n_color, 4, ic, u);
-  for (int ch = 1; ch <= 3; ++ch) c[ch - 1] = color[4 * jc + ch] + fc * (color[4 * kc + ch] - color[4 * jc + ch]);
 }
 
 __kernel __attribute__((reqd_work_group_size(L_SIZE, 1, 1)))
@@ -395,83 +312,10 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
 #endif
         const real X = sample_x(pi * GL_SPP_SIDE + sm % GL_SPP_SIDE);
         const real Yup = sample_y(pj * GL_SPP_SIDE + sm / GL_SPP_SIDE, fr);
-        real T = 1, C[3] = {0, 0, 0};
-        real z = INFINITY;
-        int odd = 0, stopped = 0;
-        ulong parity = 0;
-        real pt = 0, ps = 0, prho = 0, pc[3] = {0, 0, 0};
-        for (int k = 0; k < n; ++k) {
-          const Hit h = list[k];
-          const uint kind = (h.meta >> 16) & 0xf, blk = h.meta & 0xffff;
-          real rho = 0, c[3] = {0, 0, 0};
-          if (!stopped) tf_eval(tf_color, tf_opacity, fr, h.s, &rho, c);
-          if (!stopped && k > 0 && odd > 0 && h.t > t0) {
-            real ts = pt, r0 = prho, c0[3] = {pc[0], pc[1], pc[2]};
-            if (pt < t0) { /* clip the segment at t = 0 */
-              const real fs = (t0 - pt) / (h.t - pt);
-              tf_eval(tf_color, tf_opacity, fr, ps + (h.s - ps) * fs, &r0, c0);
-              ts = t0;
-            }
-            const real len = h.t - ts;
-            if (len > 0) {
-              const real alpha = GL_ALPHA((r0 + rho) * (real)0.5 * len);
-              for (int ch = 0; ch < 3; ++ch) C[ch] += T * (c0[ch] + c[ch]) * (real)0.5 * alpha;
-              T *= (real)1 - alpha;
-              z = fmin(z, ts);
-              if ((real)1 - T >= (real)fr.termination) stopped = 1;
-            }
-          }
-          if (!stopped && kind == GL_FACE_WALL && h.t > t0) {
-            /* Shade with the triangle's unit normal: refetch its nodes. */
-            const GlFace f = faces[h.key >> 1];
-            const uint i0 = f.v[0], i1 = f.v[(h.key & 1) ? 2 : 1], i2 = f.v[(h.key & 1) ? 3 : 2];
-            real A[3], B[3], D[3];
-            for (int c3 = 0; c3 < 3; ++c3) {
-              A[c3] = nodes[4 * i0 + c3];
-              B[c3] = nodes[4 * i1 + c3] - A[c3];
-              D[c3] = nodes[4 * i2 + c3] - A[c3];
-            }
-            real dir[3];
-#ifdef GL_PERSPECTIVE
-            const real dx = (X / (real)fr.width - (real)0.5) * (real)fr.persp_w;
-            const real dy = (Yup / (real)fr.height - (real)0.5) * (real)fr.persp_h;
-            const real dl = sqrt(dx * dx + dy * dy + (real)1);
-            dir[0] = dx / dl; dir[1] = dy / dl; dir[2] = (real)-1 / dl;
-#else
-            for (int c3 = 0; c3 < 2; ++c3) { B[c3] /= pix_per_unit; D[c3] /= pix_per_unit; }
-            B[2] = -B[2]; D[2] = -D[2]; /* depth back to camera z */
-            dir[0] = 0; dir[1] = 0; dir[2] = -1;
-#endif
-            const real nx = B[1] * D[2] - B[2] * D[1], ny = B[2] * D[0] - B[0] * D[2], nz = B[0] * D[1] - B[1] * D[0];
-            const real nl = sqrt(nx * nx + ny * ny + nz * nz);
-            const real shade = nl > 0 ? (real)0.2 + (real)0.8 * fabs(nx * dir[0] + ny * dir[1] + nz * dir[2]) / nl : (real)0.2;
-            const uint wi = h.meta >> 20;
-            for (int ch = 0; ch < 3; ++ch) C[ch] += T * (real)wall_colors[3 * wi + ch] * shade;
-            T = 0;
-            z = fmin(z, h.t);
-            stopped = 1;
-          }
-          if (kind == GL_FACE_EXTERNAL || kind == GL_FACE_WALL) {
-            if (fr.n_blocks <= 64) {
-              parity ^= (ulong)1 << blk;
-              odd += ((parity >> blk) & 1) ? 1 : -1;
-            } else { /* many blocks: parity of this block from the list so far */
-              int before = 0;
-              for (int m = 0; m < k; ++m) {
-                const uint km = (list[m].meta >> 16) & 0xf;
-                before ^= (km == GL_FACE_EXTERNAL || km == GL_FACE_WALL) && (list[m].meta & 0xffff) == blk;
-              }
-              odd += before ? -1 : 1;
-            }
-          }
-          if (h.t > t0) ncross += 1;
-          pt = h.t;
-          ps = h.s;
-          prho = rho;
-          pc[0] = c[0];
-          pc[1] = c[1];
-          pc[2] = c[2];
-        }
+        real C[3], T, z, nc;
+        composite_sample(list, n, fr, t_center, pix_per_unit, X, Yup, faces, nodes, tf_color, tf_opacity,
+                         wall_colors, C, &T, &z, &nc);
+        ncross += nc;
         acc[0] += C[0];
         acc[1] += C[1];
         acc[2] += C[2];

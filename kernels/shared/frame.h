@@ -7,6 +7,9 @@
 
 #define GL_MAX_TF_POINTS 64
 
+#define GL_MODEL_AVERAGED 0
+#define GL_MODEL_EXACT 1
+
 typedef struct {
   gl_i32 width, height;   /* image in pixels */
   gl_i32 tile;            /* tile side in pixels */
@@ -21,7 +24,9 @@ typedef struct {
   float inv_unit_distance;
   float range0, inv_range; /* u = (s - range0) * inv_range */
   float persp_w, persp_h;  /* perspective: width' and h' of SPEC 4 */
-  float pad0, pad1, pad2, pad3;
+  gl_i32 optical_model;  /* GL_MODEL_AVERAGED or GL_MODEL_EXACT */
+  gl_i32 quadrature;     /* exact model: Gauss-Legendre points per sub-interval (2, 4 or 8) */
+  float pad2, pad3;
 } GlFrame;
 
 #endif

@@ -179,8 +179,19 @@ Image render_reference(const Scene& scene, const StructuredGrid& grid, const std
     ou.push_back(p[0]);
     oa.push_back(p[1]);
   }
+  auto u_of = [&](double s) { return r1 > r0 ? (s - r0) / (r1 - r0) : 0.0; };
+  const bool exact = scene.render.optical_model == "exact";
+  std::vector<double> breaks = cu;
+  breaks.push_back(0.0);
+  breaks.push_back(1.0);
+  breaks.insert(breaks.end(), ou.begin(), ou.end());
+  for (size_t i = 0; i + 1 < ou.size(); ++i) {
+    const double cap = 1 - 1e-6;
+    if ((oa[i] < cap) != (oa[i + 1] < cap) && ou[i + 1] > ou[i])
+      breaks.push_back(ou[i] + (cap - oa[i]) / (oa[i + 1] - oa[i]) * (ou[i + 1] - ou[i]));
+  }
   auto lookup = [&](double s, double* rho, double c[3]) {
-    const double uu = r1 > r0 ? std::clamp((s - r0) / (r1 - r0), 0.0, 1.0) : 0.0;
+    const double uu = std::clamp(u_of(s), 0.0, 1.0);
     const double a = tf_value(ou, oa, uu);
     *rho = -std::log(1 - std::min(a, 1 - 1e-6)) / ud;
     c[0] = tf_value(cu, cr, uu);
@@ -351,7 +362,49 @@ Image render_reference(const Scene& scene, const StructuredGrid& grid, const std
             t0 = 0;
           }
           const double len = cur.t - t0;
-          if (len > 0) {
+          if (len > 0 && exact) {
+            // Integrate tau' = rho, C' = c rho exp(-tau) by RK4, with pieces
+            // split where u crosses a transfer-function point, 0, 1 or the cap.
+            const double ua = u_of(s0), ub = u_of(cur.s);
+            std::vector<double> cuts = {0.0, 1.0};
+            for (double b : breaks) {
+              if (ub != ua) {
+                const double f = (b - ua) / (ub - ua);
+                if (f > 0 && f < 1) cuts.push_back(f);
+              }
+            }
+            std::sort(cuts.begin(), cuts.end());
+            double tau = 0, col[3] = {0, 0, 0};
+            for (size_t pc = 0; pc + 1 < cuts.size(); ++pc) {
+              const int steps = 200;
+              const double f0 = cuts[pc], f1 = cuts[pc + 1], hstep = (f1 - f0) / steps * len;
+              auto deriv = [&](double f, double tau_now, double out[4]) {
+                double rho, c[3];
+                lookup(s0 + (cur.s - s0) * f, &rho, c);
+                out[0] = rho;
+                for (int ch = 0; ch < 3; ++ch) out[1 + ch] = c[ch] * rho * std::exp(-tau_now);
+              };
+              // Evaluate strictly inside the piece at its ends (the value after a step holds).
+              const double eps = (f1 - f0) * 1e-12;
+              for (int st = 0; st < steps; ++st) {
+                const double fa = std::max(f0 + eps, f0 + (f1 - f0) * st / steps);
+                const double fb = std::min(f1 - eps, f0 + (f1 - f0) * (st + 1) / steps);
+                const double fm = 0.5 * (fa + fb);
+                double k1[4], k2[4], k3[4], k4[4];
+                deriv(fa, tau, k1);
+                deriv(fm, tau + hstep / 2 * k1[0], k2);
+                deriv(fm, tau + hstep / 2 * k2[0], k3);
+                deriv(fb, tau + hstep * k3[0], k4);
+                for (int ch = 0; ch < 3; ++ch)
+                  col[ch] += hstep / 6 * (k1[1 + ch] + 2 * k2[1 + ch] + 2 * k3[1 + ch] + k4[1 + ch]);
+                tau += hstep / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]);
+              }
+            }
+            for (int ch = 0; ch < 3; ++ch) C[ch] += T * col[ch];
+            T *= std::exp(-tau);
+            z = std::min(z, t0);
+            if (1 - T >= scene.render.termination) stopped = true;
+          } else if (len > 0) {
             double rho0, rho1, c0[3], c1[3];
             lookup(s0, &rho0, c0);
             lookup(cur.s, &rho1, c1);

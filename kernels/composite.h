@@ -1,0 +1,340 @@
+/* Compositing shared by kernels/render.cl and kernels/composite.cl:
+   the intersection record, its SPEC 6 order, the transfer function, the two
+   optical models and the per-sample compositing walk. */
+#ifndef GRIDLIGHT_COMPOSITE_H
+#define GRIDLIGHT_COMPOSITE_H
+#include "shared/frame.h"
+#include "shared/real.h"
+
+typedef struct {
+  real t, s;
+  gl_u32 key, meta;
+} Hit;
+
+/* Sort key order of SPEC 6: t, then walls first, then face index. */
+inline int hit_before(const Hit a, const Hit b) {
+  if (a.t != b.t) return a.t < b.t;
+  const int wa = ((a.meta >> 16) & 0xf) == GL_FACE_WALL, wb = ((b.meta >> 16) & 0xf) == GL_FACE_WALL;
+  if (wa != wb) return wa;
+  return a.key < b.key;
+}
+
+/* Index of the piecewise-linear interval holding u: the last point with
+   u_i <= u (so at a step the value after the step holds), or -1 before the
+   first point. */
+inline int tf_interval(__constant const float* pts, const int n, const int stride, const float u) {
+  int i = -1;
+  for (int k = 0; k < n; ++k) i = pts[k * stride] <= u ? k : i;
+  return i;
+}
+
+/* Weight of point i+1 inside interval i (0 at and beyond the ends). */
+inline float tf_weight(__constant const float* pts, const int n, const int stride, const int i, const float u) {
+  if (i < 0 || i + 1 >= n) return 0.0f;
+  const float u0 = pts[i * stride], u1 = pts[(i + 1) * stride];
+  return (u - u0) / (u1 - u0);
+}
+
+#ifndef GL_DOUBLE
+/* Inlined float log and exp (PoCL's are out-of-line calls that dominated the
+   compositing loop): range reduction plus polynomials, accurate to a few ulp,
+   well inside SPEC's float tolerances. */
+inline float gl_log(float x) {
+  /* x = m 2^e with m in [sqrt(1/2), sqrt(2)); x is positive and normal here */
+  const int bits = as_int(x);
+  int e = ((bits >> 23) & 0xff) - 127;
+  float m = as_float((bits & 0x007fffff) | 0x3f800000); /* [1, 2) */
+  if (m > 1.41421356f) {
+    m *= 0.5f;
+    e += 1;
+  }
+  const float s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
+  const float p = 2.0f * s * (1.0f + s2 * (1.0f / 3.0f + s2 * (0.2f + s2 * (1.0f / 7.0f + s2 * (1.0f / 9.0f)))));
+  return p + (float)e * 0.69314718f;
+}
+inline float gl_exp(float x) {
+  if (x < -87.0f) return 0.0f;
+  const float n = rint(x * 1.44269504f);
+  const float r = (x - n * 0.693359375f) + n * 2.12194440e-4f;
+  const float p = 1.0f + r * (1.0f + r * (0.5f + r * (1.0f / 6.0f + r * (1.0f / 24.0f + r * (1.0f / 120.0f + r * (1.0f / 720.0f))))));
+  return p * as_float(((int)n + 127) << 23); /* n in [-126, 0] here */
+}
+/* 1 - exp(-x) for x >= 0 without cancellation for small x. */
+inline float gl_one_minus_exp_neg(float x) {
+  if (x < 0.0625f) return x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f - x * (1.0f / 720.0f))))));
+  return 1.0f - gl_exp(-x);
+}
+#define GL_LOG gl_log
+#define GL_ALPHA gl_one_minus_exp_neg
+#else
+#define GL_LOG log
+#define GL_ALPHA(x) (-expm1(-(x)))
+#endif
+
+inline void tf_eval(__constant const float* color, __constant const float* opacity, const GlFrame fr,
+                    const real s, real* rho, real* c) {
+#ifdef GL_EXPERIMENT_FLAT_TF
+  *rho = s; c[0] = s; c[1] = s; c[2] = s; return;
+#endif
+  float u = (float)((s - (real)fr.range0) * (real)fr.inv_range);
+  u = fr.inv_range == 0 ? 0.0f : clamp(u, 0.0f, 1.0f);
+  const int io = tf_interval(opacity, fr.n_opacity, 2, u);
+  const int jo = max(io, 0), ko = min(io + 1, fr.n_opacity - 1);
+  const float fo = tf_weight(opacity, fr.n_opacity, 2, io, u);
+  const float a = opacity[2 * jo + 1] + fo * (opacity[2 * ko + 1] - opacity[2 * jo + 1]);
+  *rho = -GL_LOG((real)1 - (real)fmin(a, 1.0f - 1e-6f)) * (real)fr.inv_unit_distance;
+  const int ic = tf_interval(color, fr.n_color, 4, u);
+  const int jc = max(ic, 0), kc = min(ic + 1, fr.n_color - 1);
+  const float fc = tf_weight(color, fr.n_color, 4, ic, u);
+  for (int ch = 1; ch <= 3; ++ch) c[ch - 1] = color[4 * jc + ch] + fc * (color[4 * kc + ch] - color[4 * jc + ch]);
+}
+
+
+/* ---- The "exact" optical model (SPEC 6) ----
+   Along a segment s, and so u, is linear in t. The segment is split where u
+   crosses a transfer-function point (or 0, 1, or the opacity cap 1 - 1e-6),
+   so that on each piece a(u) and c(u) are linear in t. On a piece, with
+   g = 1 - a linear, the optical depth has the closed form
+   tau = l * mean(-ln g) / unit_distance. The colour integral
+   int c rho T dt is taken by Gauss-Legendre over sub-intervals of optical
+   depth at most 1/2, directly for thin pieces and, for thicker ones, after
+   integration by parts: c0 - c1 T(l) + c' int T dt. */
+
+/* Mean of -ln g over g linear from g0 to g1, both > 0. */
+inline real mean_neg_log(const real g0, const real g1) {
+  const real gm = (g0 + g1) * (real)0.5, e = (g1 - g0) * (real)0.5 / gm;
+  if (fabs(e) < (real)0.1) {
+    const real e2 = e * e;
+    return -GL_LOG(gm) + e2 * ((real)(1.0 / 6.0) + e2 * ((real)(1.0 / 20.0) + e2 * (real)(1.0 / 42.0)));
+  }
+  return -((g1 * GL_LOG(g1) - g1) - (g0 * GL_LOG(g0) - g0)) / (g1 - g0);
+}
+
+#ifndef GL_DOUBLE
+#define GL_EXP gl_exp
+#else
+#define GL_EXP exp
+#endif
+
+/* Value of a table (opacity: stride 2, comp 1; colour: stride 4, comp 1..3)
+   at u, within the interval `iv` (the one holding the piece's midpoint). */
+inline real tf_lin(__constant const float* pts, const int n, const int stride, const int comp, const int iv,
+                   const real u) {
+  if (iv < 0) return (real)pts[comp];
+  if (iv + 1 >= n) return (real)pts[iv * stride + comp];
+  const real u0 = (real)pts[iv * stride], u1 = (real)pts[(iv + 1) * stride];
+  const real v0 = (real)pts[iv * stride + comp], v1 = (real)pts[(iv + 1) * stride + comp];
+  return v0 + (u - u0) / (u1 - u0) * (v1 - v0);
+}
+
+inline void gl_nodes(const int q, const int i, real* x, real* w) {
+  /* Gauss-Legendre nodes on [0, 1] and weights summing to 1 */
+  if (q <= 2) {
+    const real a = (real)0.5773502691896258;
+    *x = (real)0.5 * ((real)1 + (i == 0 ? -a : a));
+    *w = (real)0.5;
+  } else if (q <= 4) {
+    const real xs[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
+    const real ws[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
+    *x = (real)0.5 * ((real)1 + xs[i]);
+    *w = (real)0.5 * ws[i];
+  } else {
+    const real xs[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
+                        0.1834346424956498,  0.5255324099163290,  0.7966664774136267,  0.9602898564975363};
+    const real ws[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873, 0.3626837833783620,
+                        0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
+    *x = (real)0.5 * ((real)1 + xs[i]);
+    *w = (real)0.5 * ws[i];
+  }
+}
+
+inline void segment_exact(__constant const float* tf_color, __constant const float* tf_opacity, const GlFrame fr,
+                          const real sa, const real sb, const real len, real* col, real* T_out) {
+  const real r0 = (real)fr.range0, ir = (real)fr.inv_range;
+  const real ua = ir == 0 ? (real)0 : (sa - r0) * ir, ub = ir == 0 ? (real)0 : (sb - r0) * ir;
+  const real du = ub - ua;
+  const real amax = (real)1 - (real)1e-6;
+  const real inv_ud = (real)fr.inv_unit_distance;
+  const int q = fr.quadrature <= 2 ? 2 : fr.quadrature <= 4 ? 4 : 8;
+  col[0] = col[1] = col[2] = 0;
+  real T = 1, f_prev = 0;
+  for (int guard = 0; guard < 4 * GL_MAX_TF_POINTS + 8 && f_prev < (real)1; ++guard) {
+    /* next breakpoint along the segment */
+    real f_next = 1;
+    if (du != 0) {
+      for (int k = -2; k < fr.n_color + 2 * fr.n_opacity; ++k) {
+        real p;
+        if (k == -2) p = 0;
+        else if (k == -1) p = 1;
+        else if (k < fr.n_color) p = (real)tf_color[4 * k];
+        else if (k < fr.n_color + fr.n_opacity) p = (real)tf_opacity[2 * (k - fr.n_color)];
+        else { /* where a crosses the cap inside opacity interval m */
+          const int m = k - fr.n_color - fr.n_opacity;
+          if (m + 1 >= fr.n_opacity) continue;
+          const real a0 = (real)tf_opacity[2 * m + 1], a1 = (real)tf_opacity[2 * m + 3];
+          const real u0 = (real)tf_opacity[2 * m], u1 = (real)tf_opacity[2 * m + 2];
+          if (!((a0 < amax) != (a1 < amax)) || u1 == u0) continue;
+          p = u0 + (amax - a0) / (a1 - a0) * (u1 - u0);
+        }
+        const real f = (p - ua) / du;
+        if (f > f_prev && f < f_next) f_next = f;
+      }
+    }
+    const real l = len * (f_next - f_prev);
+    if (l > 0) {
+      const real um = clamp(ua + du * (f_prev + f_next) * (real)0.5, (real)0, (real)1);
+      const int io = tf_interval(tf_opacity, fr.n_opacity, 2, (float)um);
+      const int ic = tf_interval(tf_color, fr.n_color, 4, (float)um);
+      const real u_0 = clamp(ua + du * f_prev, (real)0, (real)1), u_1 = clamp(ua + du * f_next, (real)0, (real)1);
+      const real g0 = (real)1 - fmin(tf_lin(tf_opacity, fr.n_opacity, 2, 1, io, u_0), amax);
+      const real g1 = (real)1 - fmin(tf_lin(tf_opacity, fr.n_opacity, 2, 1, io, u_1), amax);
+      real c0[3], c1[3];
+      for (int ch = 0; ch < 3; ++ch) {
+        c0[ch] = tf_lin(tf_color, fr.n_color, 4, ch + 1, ic, u_0);
+        c1[ch] = tf_lin(tf_color, fr.n_color, 4, ch + 1, ic, u_1);
+      }
+      const real tau = l * mean_neg_log(g0, g1) * inv_ud;
+      const real Tp = GL_EXP(-tau);
+      const int m = (int)clamp(ceil(tau / (real)0.5), (real)1, (real)64);
+      real piece[3] = {0, 0, 0};
+      if (tau <= (real)0.05) {
+        /* thin: int c rho T directly */
+        for (int sub = 0; sub < m; ++sub)
+          for (int i = 0; i < q; ++i) {
+            real x, w;
+            gl_nodes(q, i, &x, &w);
+            const real f = ((real)sub + x) / (real)m;
+            const real g = g0 + (g1 - g0) * f;
+            const real rho = -GL_LOG(g) * inv_ud;
+            const real Tx = GL_EXP(-l * f * mean_neg_log(g0, g) * inv_ud);
+            const real wt = w * l / (real)m * rho * Tx;
+            for (int ch = 0; ch < 3; ++ch) piece[ch] += wt * (c0[ch] + (c1[ch] - c0[ch]) * f);
+          }
+      } else {
+        /* by parts: c0 - c1 T(l) + (c1 - c0)/l int T */
+        real iT = 0;
+        for (int sub = 0; sub < m; ++sub)
+          for (int i = 0; i < q; ++i) {
+            real x, w;
+            gl_nodes(q, i, &x, &w);
+            const real f = ((real)sub + x) / (real)m;
+            const real g = g0 + (g1 - g0) * f;
+            iT += w / (real)m * GL_EXP(-l * f * mean_neg_log(g0, g) * inv_ud);
+          }
+        for (int ch = 0; ch < 3; ++ch) piece[ch] = c0[ch] - c1[ch] * Tp + (c1[ch] - c0[ch]) * iT;
+      }
+      for (int ch = 0; ch < 3; ++ch) col[ch] += T * piece[ch];
+      T *= Tp;
+    }
+    f_prev = f_next;
+  }
+  *T_out = T;
+}
+
+/* Front-to-back compositing of one sample's sorted intersection list
+   (SPEC 6): per-block parity decides inside segments, segments are clipped
+   at t = 0, the first wall with t > 0 ends the ray, and the ray stops once
+   1 - T reaches the termination. The one routine both the tile renderer and
+   the two-phase compositing kernel call, so their images are bit-identical.
+   X, Yup: the sample in image-plane pixel units (for wall shading). */
+inline void composite_sample(__global const Hit* list, const int n, const GlFrame fr, const real t_center,
+                             const real pix_per_unit, const real X, const real Yup,
+                             __global const GlFace* faces, __global const real* nodes,
+                             __constant const float* tf_color, __constant const float* tf_opacity,
+                             __constant const float* wall_colors, real* C_out, real* T_out, real* z_out,
+                             real* ncross_out) {
+  const real t0 = -t_center; /* t = 0 in list coordinates */
+  real T = 1, C[3] = {0, 0, 0};
+  real z = INFINITY, ncross = 0;
+  int odd = 0, stopped = 0;
+  ulong parity = 0;
+  real pt = 0, ps = 0, prho = 0, pc[3] = {0, 0, 0};
+  for (int k = 0; k < n; ++k) {
+    const Hit h = list[k];
+    const uint kind = (h.meta >> 16) & 0xf, blk = h.meta & 0xffff;
+    real rho = 0, c[3] = {0, 0, 0};
+    if (!stopped && fr.optical_model == GL_MODEL_AVERAGED) tf_eval(tf_color, tf_opacity, fr, h.s, &rho, c);
+    if (!stopped && k > 0 && odd > 0 && h.t > t0) {
+      real ts = pt, r0 = prho, c0[3] = {pc[0], pc[1], pc[2]};
+      if (pt < t0) { /* clip the segment at t = 0 */
+        const real fs = (t0 - pt) / (h.t - pt);
+        if (fr.optical_model == GL_MODEL_AVERAGED) tf_eval(tf_color, tf_opacity, fr, ps + (h.s - ps) * fs, &r0, c0);
+        ts = t0;
+      }
+      const real len = h.t - ts;
+      if (len > 0) {
+        if (fr.optical_model == GL_MODEL_EXACT) {
+          real col[3], Ts;
+          segment_exact(tf_color, tf_opacity, fr, ts == pt ? ps : ps + (h.s - ps) * ((t0 - pt) / (h.t - pt)), h.s,
+                        len, col, &Ts);
+          for (int ch = 0; ch < 3; ++ch) C[ch] += T * col[ch];
+          T *= Ts;
+        } else {
+          const real alpha = GL_ALPHA((r0 + rho) * (real)0.5 * len);
+          for (int ch = 0; ch < 3; ++ch) C[ch] += T * (c0[ch] + c[ch]) * (real)0.5 * alpha;
+          T *= (real)1 - alpha;
+        }
+        z = fmin(z, ts);
+        if ((real)1 - T >= (real)fr.termination) stopped = 1;
+      }
+    }
+    if (!stopped && kind == GL_FACE_WALL && h.t > t0) {
+      /* Shade with the triangle's unit normal: refetch its nodes. */
+      const GlFace f = faces[h.key >> 1];
+      const uint i0 = f.v[0], i1 = f.v[(h.key & 1) ? 2 : 1], i2 = f.v[(h.key & 1) ? 3 : 2];
+      real A[3], B[3], D[3];
+      for (int c3 = 0; c3 < 3; ++c3) {
+        A[c3] = nodes[4 * i0 + c3];
+        B[c3] = nodes[4 * i1 + c3] - A[c3];
+        D[c3] = nodes[4 * i2 + c3] - A[c3];
+      }
+      real dir[3];
+#ifdef GL_PERSPECTIVE
+      const real dx = (X / (real)fr.width - (real)0.5) * (real)fr.persp_w;
+      const real dy = (Yup / (real)fr.height - (real)0.5) * (real)fr.persp_h;
+      const real dl = sqrt(dx * dx + dy * dy + (real)1);
+      dir[0] = dx / dl; dir[1] = dy / dl; dir[2] = (real)-1 / dl;
+#else
+      for (int c3 = 0; c3 < 2; ++c3) { B[c3] /= pix_per_unit; D[c3] /= pix_per_unit; }
+      B[2] = -B[2]; D[2] = -D[2]; /* depth back to camera z */
+      dir[0] = 0; dir[1] = 0; dir[2] = -1;
+#endif
+      const real nx = B[1] * D[2] - B[2] * D[1], ny = B[2] * D[0] - B[0] * D[2], nz = B[0] * D[1] - B[1] * D[0];
+      const real nl = sqrt(nx * nx + ny * ny + nz * nz);
+      const real shade = nl > 0 ? (real)0.2 + (real)0.8 * fabs(nx * dir[0] + ny * dir[1] + nz * dir[2]) / nl : (real)0.2;
+      const uint wi = h.meta >> 20;
+      for (int ch = 0; ch < 3; ++ch) C[ch] += T * (real)wall_colors[3 * wi + ch] * shade;
+      T = 0;
+      z = fmin(z, h.t);
+      stopped = 1;
+    }
+    if (kind == GL_FACE_EXTERNAL || kind == GL_FACE_WALL) {
+      if (fr.n_blocks <= 64) {
+        parity ^= (ulong)1 << blk;
+        odd += ((parity >> blk) & 1) ? 1 : -1;
+      } else { /* many blocks: parity of this block from the list so far */
+        int before = 0;
+        for (int m = 0; m < k; ++m) {
+          const uint km = (list[m].meta >> 16) & 0xf;
+          before ^= (km == GL_FACE_EXTERNAL || km == GL_FACE_WALL) && (list[m].meta & 0xffff) == blk;
+        }
+        odd += before ? -1 : 1;
+      }
+    }
+    if (h.t > t0) ncross += 1;
+    pt = h.t;
+    ps = h.s;
+    prho = rho;
+    pc[0] = c[0];
+    pc[1] = c[1];
+    pc[2] = c[2];
+  }
+  C_out[0] = C[0];
+  C_out[1] = C[1];
+  C_out[2] = C[2];
+  *T_out = T;
+  *z_out = z;
+  *ncross_out = ncross;
+}
+
+#endif

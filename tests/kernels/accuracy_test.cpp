@@ -1,0 +1,110 @@
+// The exact optical model and double precision against the host reference,
+// quadrature convergence, and float versus double on the shipped datasets.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "host/renderer.h"
+#include "reference/reference_renderer.h"
+#include "test_util.h"
+
+using namespace gridlight;
+
+namespace {
+
+ClRuntime& runtime() {
+  static ClRuntime rt;
+  return rt;
+}
+
+double max_abs(const Image& a, const Image& b) {
+  double m = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) m = std::max(m, std::fabs(double(a.rgba[i]) - double(b.rgba[i])));
+  return m;
+}
+double rmse(const Image& a, const Image& b) {
+  double s = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) s += std::pow(double(a.rgba[i]) - double(b.rgba[i]), 2);
+  return std::sqrt(s / double(a.rgba.size()));
+}
+double mean_alpha(const Image& a) {
+  double s = 0;
+  for (size_t p = 3; p < a.rgba.size(); p += 4) s += a.rgba[p];
+  return s / double(a.rgba.size() / 4);
+}
+
+Scene anchor(const std::string& name, int size, std::vector<std::string> sets) {
+  sets.push_back("image.width=" + std::to_string(size));
+  sets.push_back("image.height=" + std::to_string(size));
+  return load_scene(test::shared_path("scenes/" + name), sets);
+}
+
+}  // namespace
+
+TEST(ExactModel, MatchesReferenceOnAnchorsAt64) {
+  if (!test::shared_available()) GTEST_SKIP() << "../shared not present";
+  for (const char* name : {"bluntfin_anchor.json", "post_anchor.json"})
+    for (const char* precision : {"float", "double"}) {
+      SCOPED_TRACE(std::string(name) + " " + precision);
+      Scene s = anchor(name, 64, {"render.optical_model=exact", std::string("render.precision=") + precision});
+      SceneData d = load_scene_data(s);
+      Image k = render_scene(runtime(), s, d).image;
+      Image r = reference::render_reference(s, d.grid, d.scalar);
+      EXPECT_GT(mean_alpha(r), 0.05);
+      EXPECT_LE(rmse(k, r), 1e-5);
+      EXPECT_LE(max_abs(k, r), 1e-3);
+      // The models differ enough for the comparison to mean something.
+      Scene sa = s;
+      sa.render.optical_model = "averaged";
+      Image a = render_scene(runtime(), sa, d).image;
+      std::printf("%s %s: exact vs reference rmse %.3g max %.3g; averaged vs exact reference rmse %.3g max %.3g\n",
+                  name, precision, rmse(k, r), max_abs(k, r), rmse(a, r), max_abs(a, r));
+      EXPECT_GT(max_abs(a, r), 4 * max_abs(k, r));
+    }
+}
+
+TEST(ExactModel, SteepTransferFunctionMatchesReference) {
+  if (!test::shared_available()) GTEST_SKIP() << "../shared not present";
+  // Opacity up to 1.0 and a step: pieces split at the points and the cap.
+  Scene s = anchor("bluntfin_anchor.json", 48,
+                   {"render.optical_model=exact", "render.precision=double", "render.termination=1",
+                    "transfer_function.opacity=[[0,0],[0.4,0.05],[0.4,0.6],[0.8,1.0],[1,1.0]]"});
+  SceneData d = load_scene_data(s);
+  Image k = render_scene(runtime(), s, d).image;
+  Image r = reference::render_reference(s, d.grid, d.scalar);
+  EXPECT_GT(mean_alpha(r), 0.05);
+  EXPECT_LE(rmse(k, r), 1e-5);
+  EXPECT_LE(max_abs(k, r), 1e-3);
+}
+
+TEST(ExactModel, DoublingTheQuadratureChangesNoChannelBeyond1e4) {
+  if (!test::shared_available()) GTEST_SKIP() << "../shared not present";
+  for (const char* name : {"bluntfin_anchor.json", "post_anchor.json"}) {
+    SCOPED_TRACE(name);
+    Scene s = anchor(name, 96, {"render.optical_model=exact", "render.precision=double"});
+    SceneData d = load_scene_data(s);
+    setenv("GRIDLIGHT_EXACT_QUADRATURE", "4", 1);
+    Image q4 = render_scene(runtime(), s, d).image;
+    setenv("GRIDLIGHT_EXACT_QUADRATURE", "8", 1);
+    Image q8 = render_scene(runtime(), s, d).image;
+    unsetenv("GRIDLIGHT_EXACT_QUADRATURE");
+    EXPECT_LE(max_abs(q4, q8), 1e-4);
+    EXPECT_GT(mean_alpha(q8), 0.05);
+  }
+}
+
+TEST(Precision, DoubleMatchesReferenceAndFloatWithin1e3) {
+  if (!test::shared_available()) GTEST_SKIP() << "../shared not present";
+  for (const char* name : {"bluntfin_anchor.json", "post_anchor.json"})
+    for (const char* model : {"averaged", "exact"}) {
+      SCOPED_TRACE(std::string(name) + " " + model);
+      Scene sf = anchor(name, 128, {std::string("render.optical_model=") + model});
+      Scene sd = anchor(name, 128, {std::string("render.optical_model=") + model, "render.precision=double"});
+      SceneData d = load_scene_data(sf);
+      Image f = render_scene(runtime(), sf, d).image;
+      Image g = render_scene(runtime(), sd, d).image;
+      EXPECT_LE(max_abs(f, g), 1e-3) << "SPEC 7: float and double differ by at most 1e-3 per channel";
+      EXPECT_GT(mean_alpha(g), 0.05);
+    }
+}
