@@ -28,7 +28,7 @@ find_package(Threads REQUIRED)
 # Kernels: every kernels/*.cl (with the kernels/shared/*.h it includes) is
 # embedded into the binary; #line directives keep build-log lines right.
 file(GLOB GRIDLIGHT_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl)
-file(GLOB GRIDLIGHT_KERNEL_HEADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/shared/*.h)
+file(GLOB GRIDLIGHT_KERNEL_HEADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.h ${CMAKE_SOURCE_DIR}/kernels/shared/*.h)
 set(GRIDLIGHT_EMBED_CPP ${CMAKE_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_executable(embed_kernels tools/embed_kernels.cpp)
 add_custom_command(

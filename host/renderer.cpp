@@ -20,6 +20,8 @@ class RendererBase {
  public:
   virtual ~RendererBase() = default;
   virtual RenderResult frame(const ProgressFn& progress) = 0;
+  virtual RenderResult frame_keep_lists(const ProgressFn& progress) = 0;
+  virtual RenderResult recomposite(const TransferFunctionSpec& tf, const std::string& model, double termination) = 0;
 };
 
 namespace {
@@ -114,21 +116,17 @@ class RendererImpl : public RendererBase {
     stats_.faces_total = count_faces(faces).existing();
     stats_.t_grid_setup = ms_since(t);
 
-    // Scalar range and unit distance over live nodes.
-    double smin = std::numeric_limits<double>::infinity(), smax = -smin;
+    // Scalar range and diagonal of live nodes (for "auto" range and unit distance).
+    smin_ = std::numeric_limits<double>::infinity();
+    smax_ = -smin_;
     for (size_t b = 0; b < grid_.blocks.size(); ++b)
       for (size_t n = 0; n < data.scalar[b].size(); ++n)
         if (grid_.blocks[b].live(int64_t(n))) {
-          smin = std::min(smin, data.scalar[b][n]);
-          smax = std::max(smax, data.scalar[b][n]);
+          smin_ = std::min(smin_, data.scalar[b][n]);
+          smax_ = std::max(smax_, data.scalar[b][n]);
         }
-    const auto& tf = scene.transfer_function;
-    const double r0 = tf.range_auto ? smin : tf.range[0], r1 = tf.range_auto ? smax : tf.range[1];
-    const double diag = std::sqrt((box[3] - box[0]) * (box[3] - box[0]) + (box[4] - box[1]) * (box[4] - box[1]) +
-                                  (box[5] - box[2]) * (box[5] - box[2]));
-    const double unit = tf.unit_distance_auto ? diag / 100 : tf.unit_distance;
-    if (!(unit > 0))
-      throw InputError("transfer_function.unit_distance: the live nodes span no volume (auto unit distance is 0)");
+    diag_ = std::sqrt((box[3] - box[0]) * (box[3] - box[0]) + (box[4] - box[1]) * (box[4] - box[1]) +
+                      (box[5] - box[2]) * (box[5] - box[2]));
 
     fr_ = GlFrame{};
     fr_.width = W_;
@@ -139,30 +137,15 @@ class RendererImpl : public RendererBase {
     fr_.spp_side = q_;
     fr_.perspective = cam_.perspective;
     fr_.n_blocks = int(grid_.blocks.size());
-    fr_.termination = float(scene.render.termination);
-    fr_.optical_model = scene.render.optical_model == "exact" ? GL_MODEL_EXACT : GL_MODEL_AVERAGED;
-    // Gauss-Legendre points per sub-interval of the exact model; the
-    // environment override exists to check convergence (2, 4 or 8).
-    fr_.quadrature = 4;
-    if (const char* env = std::getenv("GRIDLIGHT_EXACT_QUADRATURE")) fr_.quadrature = std::atoi(env);
-    fr_.inv_unit_distance = float(1.0 / unit);
-    fr_.range0 = float(r0);
-    fr_.inv_range = r1 > r0 ? float(1.0 / (r1 - r0)) : 0.0f;
-    const double hh = 2 * cam_.parallel_scale, ww = hh * W_ / H_;
-    const double hp = 2 * std::tan(cam_.view_angle * M_PI / 360.0), wp = hp * W_ / H_;
-    fr_.persp_w = float(wp);
-    fr_.persp_h = float(hp);
-    if (tf.color.size() > GL_MAX_TF_POINTS || tf.opacity.size() > GL_MAX_TF_POINTS)
-      throw InputError("transfer_function: more than " + std::to_string(GL_MAX_TF_POINTS) + " points");
-    fr_.n_color = int(tf.color.size());
-    fr_.n_opacity = int(tf.opacity.size());
-    std::vector<float> tf_color, tf_opacity, wall_colors;
-    for (auto& p : tf.color) tf_color.insert(tf_color.end(), {float(p[0]), float(p[1]), float(p[2]), float(p[3])});
-    for (auto& p : tf.opacity) tf_opacity.insert(tf_opacity.end(), {float(p[0]), float(p[1])});
+    std::vector<float> wall_colors;
     for (auto& w : scene.walls)
       wall_colors.insert(wall_colors.end(), {float(w.color[0]), float(w.color[1]), float(w.color[2])});
     if (wall_colors.empty()) wall_colors.assign(3, 0.0f);
     fr_.n_walls = int(scene.walls.size());
+    const double hh = 2 * cam_.parallel_scale, ww = hh * W_ / H_;
+    const double hp = 2 * std::tan(cam_.view_angle * M_PI / 360.0), wp = hp * W_ / H_;
+    fr_.persp_w = float(wp);
+    fr_.persp_h = float(hp);
 
     // Nodes relative to the data centre (double on the host, then Real):
     // keeps float precision for grids far from the origin (SPEC 7).
@@ -213,6 +196,8 @@ class RendererImpl : public RendererBase {
     k_count_ = rt.kernel("view_sort", "view_sort_count", geo);
     k_fill_ = rt.kernel("view_sort", "view_sort_fill", geo);
     k_render_ = rt.kernel("render", "render_tiles", render_opts);
+    render_opts_ = render_opts;
+    d_dummy_ = DeviceBuffer<uint32_t>(rt, 1, "unused two-phase buffers");
     rt.kernel("scan", "scan_blocks");
     rt.kernel("task_order", "task_keys");
 
@@ -224,8 +209,7 @@ class RendererImpl : public RendererBase {
     d_in_ = DeviceBuffer<Real>(rt, nodes_in, "node positions", CL_MEM_READ_ONLY);
     d_nodes_ = DeviceBuffer<Real>(rt, nodes_in.size(), "transformed nodes");
     d_params_ = DeviceBuffer<Real>(rt, params, "view parameters", CL_MEM_READ_ONLY);
-    d_tfc_ = DeviceBuffer<cl_float>(rt, tf_color, "transfer function colours", CL_MEM_READ_ONLY);
-    d_tfo_ = DeviceBuffer<cl_float>(rt, tf_opacity, "transfer function opacities", CL_MEM_READ_ONLY);
+    set_transfer(scene.transfer_function, scene.render.optical_model, scene.render.termination);
     d_walls_ = DeviceBuffer<cl_float>(rt, wall_colors, "wall colours", CL_MEM_READ_ONLY);
     const size_t pixels = size_t(W_) * size_t(H_);
     rt.check_alloc(uint64_t(pixels) * 16, "image");
@@ -245,7 +229,85 @@ class RendererImpl : public RendererBase {
     stats_.t_prepare = ms_since(t_start);
   }
 
-  RenderResult frame(const ProgressFn& progress) override {
+  RenderResult frame(const ProgressFn& progress) override { return frame_with(progress, nullptr); }
+
+  // Two-phase sampling (thesis 5.5.4): a full frame that also records every
+  // sample's list length, then, when the lists fit the budget, a second pass
+  // that stores each sorted list for recomposite().
+  RenderResult frame_keep_lists(const ProgressFn& progress) override {
+    ClRuntime& rt = rt_;
+    const std::string two = render_opts_;
+    if (!k_render_count_()) {
+      k_render_count_ = rt.kernel("render", "render_tiles", two + " -DGL_TWO_PHASE=1");
+      k_render_store_ = rt.kernel("render", "render_tiles", two + " -DGL_TWO_PHASE=2");
+      k_composite_ = rt.kernel("composite", "composite_lists",
+                               "-DGL_SPP_SIDE=" + std::to_string(q_) + (cam_.perspective ? " -DGL_PERSPECTIVE" : "") +
+                                   (std::is_same<Real, double>::value ? " -DGL_DOUBLE" : ""));
+      n_samples_ = size_t(W_) * size_t(H_) * size_t(q_) * size_t(q_);
+      d_sample_counts_ = DeviceBuffer<uint32_t>(rt, n_samples_, "sample list lengths");
+      d_sample_offsets_ = DeviceBuffer<uint32_t>(rt, n_samples_, "sample list offsets");
+      // Budget: half the device memory, at most one buffer's worth.
+      list_budget_ = std::min<uint64_t>(rt.info().max_alloc, rt.info().global_mem / 2);
+    }
+    RenderResult result = frame_with(progress, &k_render_count_);
+    RenderStats& st = result.stats;
+    const auto t = Clock::now();
+    const uint64_t bytes = st.intersections * hit_bytes();
+    st.two_phase_list_bytes = bytes;
+    st.two_phase_budget_bytes = list_budget_;
+    lists_kept_ = false;
+    if (st.intersections > 0xffffffffull || bytes > list_budget_) {
+      st.two_phase_note = "intersection lists need " + std::to_string(bytes >> 20) + " MiB, more than the " +
+                          std::to_string(list_budget_ >> 20) +
+                          " MiB budget: transfer-function changes will render in full";
+      return result;
+    }
+    exclusive_scan(rt, d_sample_counts_, d_sample_offsets_, n_samples_);
+    d_store_ = DeviceBuffer<uint8_t>(rt, size_t(std::max<uint64_t>(bytes, 1)), "kept intersection lists");
+    run_render(d_order_, n_tiles_, capacity_, nullptr, &k_render_store_);
+    lists_kept_ = true;
+    st.two_phase_note = "intersection lists kept: " + std::to_string(bytes >> 20) + " MiB";
+    st.t_two_phase_store = ms_since(t);
+    return result;
+  }
+
+  RenderResult recomposite(const TransferFunctionSpec& tf, const std::string& model, double termination) override {
+    set_transfer(tf, model, termination);
+    if (!lists_kept_) return frame_keep_lists(nullptr);
+    ClRuntime& rt = rt_;
+    const auto t = Clock::now();
+    RenderResult result;
+    result.stats = stats_;
+    const char* kn = "composite_lists";
+    cl::Kernel& k = k_composite_;
+    set_arg(k, 0, d_store_.buffer(), kn);
+    set_arg(k, 1, d_sample_offsets_, kn);
+    set_arg(k, 2, d_sample_counts_, kn);
+    set_arg(k, 3, fr_, kn);
+    set_arg(k, 4, Real(t_center_), kn);
+    set_arg(k, 5, Real(pix_), kn);
+    set_arg(k, 6, dg_.faces, kn);
+    set_arg(k, 7, d_nodes_, kn);
+    set_arg(k, 8, d_tfc_, kn);
+    set_arg(k, 9, d_tfo_, kn);
+    set_arg(k, 10, d_walls_, kn);
+    set_arg(k, 11, d_rgba_, kn);
+    set_arg(k, 12, d_z_, kn);
+    set_arg(k, 13, d_n_, kn);
+    run_1d(rt, k, size_t(W_) * size_t(H_), 0, kn);
+    cl_check(rt.queue().finish(), "clFinish", kn);
+    result.stats.t_composite = ms_since(t);
+    result.image.width = W_;
+    result.image.height = H_;
+    result.image.rgba = d_rgba_.download(rt, "image");
+    result.image.z = d_z_.download(rt, "Z channel");
+    result.image.n = d_n_.download(rt, "N channel");
+    result.stats.t_total = ms_since(t);
+    result.stats.two_phase_note = "re-composited from kept lists";
+    return result;
+  }
+
+  RenderResult frame_with(const ProgressFn& progress, cl::Kernel* render_kernel) {
     const auto t_start = Clock::now();
     RenderResult result;
     result.stats = stats_;
@@ -322,7 +384,7 @@ class RendererImpl : public RendererBase {
     // a crossing is never dropped.
     t = Clock::now();
     d_work_.fill(rt, 0, "worker work");
-    run_render(d_order_, n_tiles_, capacity_, progress);
+    run_render(d_order_, n_tiles_, capacity_, progress, render_kernel);
     for (;;) {
       std::vector<uint32_t> need = d_need_.download(rt, "tile list needs");
       std::vector<uint32_t> redo;
@@ -336,7 +398,7 @@ class RendererImpl : public RendererBase {
       st.tiles_rerendered += redo.size();
       while (capacity_ < most) capacity_ *= 2;
       DeviceBuffer<uint32_t> d_redo(rt, redo, "re-render tasks", CL_MEM_READ_ONLY);
-      run_render(d_redo, redo.size(), capacity_, nullptr);
+      run_render(d_redo, redo.size(), capacity_, nullptr, render_kernel);
     }
     st.list_capacity = capacity_;
     st.t_render = ms_since(t);
@@ -381,6 +443,37 @@ class RendererImpl : public RendererBase {
   }
 
  private:
+  // Transfer function, optical model and termination: all a two-phase
+  // re-composite may change (SPEC 3, 6).
+  void set_transfer(const TransferFunctionSpec& tf, const std::string& model, double termination) {
+    const double r0 = tf.range_auto ? smin_ : tf.range[0], r1 = tf.range_auto ? smax_ : tf.range[1];
+    const double unit = tf.unit_distance_auto ? diag_ / 100 : tf.unit_distance;
+    if (!(unit > 0))
+      throw InputError("transfer_function.unit_distance: the live nodes span no volume (auto unit distance is 0)");
+    if (tf.color.size() > GL_MAX_TF_POINTS || tf.opacity.size() > GL_MAX_TF_POINTS)
+      throw InputError("transfer_function: more than " + std::to_string(GL_MAX_TF_POINTS) + " points");
+    if (model != "averaged" && model != "exact")
+      throw InputError("render.optical_model: must be averaged or exact, found " + model);
+    fr_.termination = float(termination);
+    fr_.optical_model = model == "exact" ? GL_MODEL_EXACT : GL_MODEL_AVERAGED;
+    // Gauss-Legendre points per sub-interval of the exact model; the
+    // environment override exists to check convergence (2, 4 or 8).
+    fr_.quadrature = 4;
+    if (const char* env = std::getenv("GRIDLIGHT_EXACT_QUADRATURE")) fr_.quadrature = std::atoi(env);
+    fr_.inv_unit_distance = float(1.0 / unit);
+    fr_.range0 = float(r0);
+    fr_.inv_range = r1 > r0 ? float(1.0 / (r1 - r0)) : 0.0f;
+    fr_.n_color = int(tf.color.size());
+    fr_.n_opacity = int(tf.opacity.size());
+    std::vector<float> tf_color, tf_opacity;
+    for (auto& p : tf.color) tf_color.insert(tf_color.end(), {float(p[0]), float(p[1]), float(p[2]), float(p[3])});
+    for (auto& p : tf.opacity) tf_opacity.insert(tf_opacity.end(), {float(p[0]), float(p[1])});
+    d_tfc_ = DeviceBuffer<cl_float>(rt_, tf_color, "transfer function colours", CL_MEM_READ_ONLY);
+    d_tfo_ = DeviceBuffer<cl_float>(rt_, tf_opacity, "transfer function opacities", CL_MEM_READ_ONLY);
+  }
+
+  static size_t hit_bytes() { return std::is_same<Real, double>::value ? 24 : 16; }
+
   bool block_outside_view(const StructuredBlock& b, double ww, double hh) const {
     double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
     for (size_t n = 0; n < b.x.size(); ++n) {
@@ -396,17 +489,18 @@ class RendererImpl : public RendererBase {
     return hi[0] < -mx || lo[0] > mx || hi[1] < -my || lo[1] > my;
   }
 
-  void run_render(DeviceBuffer<uint32_t>& tasks, size_t n_tasks, uint32_t capacity, const ProgressFn& progress) {
+  void run_render(DeviceBuffer<uint32_t>& tasks, size_t n_tasks, uint32_t capacity, const ProgressFn& progress,
+                  cl::Kernel* kernel = nullptr) {
     ClRuntime& rt = rt_;
     fr_.capacity = int(capacity);
     const size_t L = size_t(tile_) * size_t(tile_);
     const size_t spp = size_t(q_) * size_t(q_);
-    const size_t hit_bytes = std::is_same<Real, double>::value ? 24 : 16;
-    const uint64_t scratch_bytes = uint64_t(groups_) * L * spp * capacity * hit_bytes;
+    const uint64_t scratch_bytes = uint64_t(groups_) * L * spp * capacity * hit_bytes();
     if (d_scratch_.size() < scratch_bytes)
       d_scratch_ = DeviceBuffer<uint8_t>(rt, size_t(scratch_bytes), "intersection lists");
     const char* kn = "render_tiles";
-    cl::Kernel& rk = k_render_;
+    cl::Kernel& rk = kernel ? *kernel : k_render_;
+    const bool counting = kernel == &k_render_count_ || kernel == &k_render_store_;
     set_arg(rk, 0, dg_.faces, kn);
     set_arg(rk, 1, d_nodes_, kn);
     set_arg(rk, 2, fr_, kn);
@@ -427,6 +521,10 @@ class RendererImpl : public RendererBase {
     set_arg(rk, 19, d_need_, kn);
     set_arg(rk, 20, d_tile_stats_, kn);
     set_arg(rk, 21, d_work_, kn);
+    set_arg(rk, 22, counting ? d_sample_counts_ : d_dummy_, kn);
+    set_arg(rk, 23, counting ? d_sample_offsets_ : d_dummy_, kn);
+    if (kernel == &k_render_store_) set_arg(rk, 24, d_store_.buffer(), kn);
+    else set_arg(rk, 24, d_dummy_.buffer(), kn);
     // Batches only to report progress; scheduling inside a batch is dynamic.
     const size_t batches = progress && n_tasks > 256 ? 20 : 1;
     for (size_t bi = 0; bi < batches; ++bi) {
@@ -449,6 +547,15 @@ class RendererImpl : public RendererBase {
   ResolvedCamera cam_;
   int W_ = 0, H_ = 0, q_ = 1, tile_ = 16;
   double pix_ = 1, t_center_ = 0;
+  double smin_ = 0, smax_ = 0, diag_ = 0;
+  std::string render_opts_;
+  // Two-phase state: per-sample list lengths and offsets, the kept lists.
+  bool lists_kept_ = false;
+  uint64_t list_budget_ = 0;
+  size_t n_samples_ = 0;
+  cl::Kernel k_render_count_, k_render_store_, k_composite_;
+  DeviceBuffer<uint32_t> d_sample_counts_, d_sample_offsets_, d_dummy_;
+  DeviceBuffer<uint8_t> d_store_;
   GlFrame fr_{};
   DeviceGrid dg_;
   RenderStats stats_;
@@ -516,6 +623,11 @@ Renderer::Renderer(ClRuntime& rt, const Scene& scene, const SceneData& data) {
 }
 Renderer::~Renderer() = default;
 RenderResult Renderer::render(const ProgressFn& progress) { return impl_->frame(progress); }
+RenderResult Renderer::render_keep_lists(const ProgressFn& progress) { return impl_->frame_keep_lists(progress); }
+RenderResult Renderer::recomposite(const TransferFunctionSpec& tf, const std::string& optical_model,
+                                   double termination) {
+  return impl_->recomposite(tf, optical_model, termination);
+}
 
 RenderResult render_scene(ClRuntime& rt, const Scene& scene, const SceneData& data, const ProgressFn& progress) {
   Renderer r(rt, scene, data);
@@ -544,6 +656,9 @@ nlohmann::json RenderStats::to_json() const {
   j["list_capacity"] = list_capacity;
   j["tiles_rerendered"] = tiles_rerendered;
   j["skipped"] = skipped;
+  if (!two_phase_note.empty())
+    j["two_phase"] = {{"note", two_phase_note}, {"list_bytes", two_phase_list_bytes},
+                      {"budget_bytes", two_phase_budget_bytes}, {"store_ms", t_two_phase_store}};
   return j;
 }
 
@@ -567,6 +682,7 @@ std::string RenderStats::to_text() const {
   s << ", R_n " << r_n_ms << " ms, B_n " << b_n_percent << "%\n";
   s << "intersection lists: capacity " << list_capacity << ", tiles re-rendered " << tiles_rerendered << "\n";
   for (auto& k : skipped) s << "skipped: " << k << "\n";
+  if (!two_phase_note.empty()) s << "two-phase: " << two_phase_note << " (store pass " << t_two_phase_store << " ms, re-composite " << t_composite << " ms)\n";
   return s.str();
 }
 

@@ -37,6 +37,10 @@ struct RenderStats {
   uint64_t list_capacity = 0, tiles_rerendered = 0;  // intersection-list overflow handling
   std::vector<std::string> skipped;  // what the scene did not need
   std::string device;
+  // Two-phase mode: memory of the kept lists, its budget, what happened.
+  uint64_t two_phase_list_bytes = 0, two_phase_budget_bytes = 0;
+  double t_two_phase_store = 0;
+  std::string two_phase_note;
 
   nlohmann::json to_json() const;
   std::string to_text() const;
@@ -59,6 +63,13 @@ class Renderer {
   Renderer(ClRuntime& rt, const Scene& scene, const SceneData& data);
   ~Renderer();
   RenderResult render(const ProgressFn& progress = nullptr);
+  // Two-phase mode (thesis 5.5.4): render and keep every sample's sorted
+  // intersection list on the device (when they fit; stats say which) ...
+  RenderResult render_keep_lists(const ProgressFn& progress = nullptr);
+  // ... then re-composite for a new transfer function, optical model or
+  // termination without sampling again. Bit-identical to a full render with
+  // the same settings. Without kept lists it renders in full.
+  RenderResult recomposite(const TransferFunctionSpec& tf, const std::string& optical_model, double termination);
 
  private:
   std::unique_ptr<RendererBase> impl_;

@@ -11,6 +11,12 @@ typedef struct {
   gl_u32 key, meta;
 } Hit;
 
+/* Sample coordinates: global sample index -> image plane. */
+inline real sample_x(const int gsx) { return ((real)gsx + (real)0.5) / (real)GL_SPP_SIDE; }
+inline real sample_y(const int gsy, const GlFrame fr) {
+  return (real)fr.height - ((real)gsy + (real)0.5) / (real)GL_SPP_SIDE;
+}
+
 /* Sort key order of SPEC 6: t, then walls first, then face index. */
 inline int hit_before(const Hit a, const Hit b) {
   if (a.t != b.t) return a.t < b.t;
@@ -336,5 +342,23 @@ inline void composite_sample(__global const Hit* list, const int n, const GlFram
   *z_out = z;
   *ncross_out = ncross;
 }
+
+/* A pixel is the mean of its samples: accumulate in sample order, then write. */
+inline void pixel_add(real* acc, real* zmin, real* ncross, const real* C, const real T, const real z, const real nc) {
+  acc[0] += C[0];
+  acc[1] += C[1];
+  acc[2] += C[2];
+  acc[3] += (real)1 - T;
+  *zmin = fmin(*zmin, z);
+  *ncross += nc;
+}
+
+inline void pixel_write(__global float* rgba, __global float* zbuf, __global float* nbuf, const size_t pix,
+                        const real* acc, const real zmin, const real ncross, const real t_center, const int spp) {
+  for (int ch = 0; ch < 4; ++ch) rgba[4 * pix + ch] = (float)(acc[ch] / (real)spp);
+  zbuf[pix] = (float)(zmin + t_center);
+  nbuf[pix] = (float)(ncross / (real)spp);
+}
+
 
 #endif

@@ -13,6 +13,9 @@
 #include "shared/real.h"
 #include "composite.h"
 
+#ifndef GL_TWO_PHASE
+#define GL_TWO_PHASE 0 /* 1: also write per-sample list lengths; 2: store the sorted lists */
+#endif
 #define L_SIZE (GL_TILE * GL_TILE)
 #define SPP (GL_SPP_SIDE * GL_SPP_SIDE)
 #define TRIS (2 * GL_CHUNK)
@@ -45,12 +48,6 @@ inline void sort3(uint* v) {
 }
 
 inline int top_left(real gx, real gy) { return gx > 0 || (gx == 0 && gy < 0); }
-
-/* Sample coordinates: global sample index -> image plane. */
-inline real sample_x(const int gsx) { return ((real)gsx + (real)0.5) / (real)GL_SPP_SIDE; }
-inline real sample_y(const int gsy, const GlFrame fr) {
-  return (real)fr.height - ((real)gsy + (real)0.5) / (real)GL_SPP_SIDE;
-}
 
 /* Edge setup of triangle `which` of face f into slot q of the cache. */
 inline void setup_tri(__local TriCache* tc, const int q, const GlFace f, const int which, const uint face_index,
@@ -171,7 +168,8 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
                   __constant const float* tf_color, __constant const float* tf_opacity,
                   __constant const float* wall_colors,
                   __global Hit* scratch, __global float* rgba, __global float* zbuf, __global float* nbuf,
-                  __global uint* tile_need, __global uint* tile_stats, __global uint* group_work) {
+                  __global uint* tile_need, __global uint* tile_stats, __global uint* group_work,
+                  __global uint* sample_counts, __global const uint* sample_offsets, __global Hit* store) {
   __local TriCache tc;
   __local uint lcnt[L_SIZE * SPP];
   __local uint slot;
@@ -295,6 +293,11 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
           continue;
         }
         __global Hit* list = lists + (size_t)ls * fr.capacity;
+        const size_t gs = ((size_t)pj * GL_SPP_SIDE + sm / GL_SPP_SIDE) * ((size_t)fr.width * GL_SPP_SIDE) +
+                          (size_t)pi * GL_SPP_SIDE + sm % GL_SPP_SIDE;
+#if GL_TWO_PHASE == 1
+        sample_counts[gs] = (uint)n;
+#endif
 #ifdef GL_EXPERIMENT_NO_COMPOSITE
         continue;
 #endif
@@ -307,6 +310,11 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
           }
           list[b + 1] = h;
         }
+#if GL_TWO_PHASE == 2
+        /* Two-phase sampling: keep the sorted list for re-compositing. */
+        for (int a = 0; a < n; ++a) store[sample_offsets[gs] + a] = list[a];
+        continue;
+#endif
 #ifdef GL_EXPERIMENT_NO_SHADE
         continue;
 #endif
@@ -315,17 +323,11 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
         real C[3], T, z, nc;
         composite_sample(list, n, fr, t_center, pix_per_unit, X, Yup, faces, nodes, tf_color, tf_opacity,
                          wall_colors, C, &T, &z, &nc);
-        ncross += nc;
-        acc[0] += C[0];
-        acc[1] += C[1];
-        acc[2] += C[2];
-        acc[3] += (real)1 - T;
-        zmin = fmin(zmin, z);
+        pixel_add(acc, &zmin, &ncross, C, T, z, nc);
       }
-      const size_t pix = (size_t)pj * fr.width + pi;
-      for (int ch = 0; ch < 4; ++ch) rgba[4 * pix + ch] = (float)(acc[ch] / (real)SPP);
-      zbuf[pix] = (float)(zmin + t_center);
-      nbuf[pix] = (float)(ncross / (real)SPP);
+#if GL_TWO_PHASE != 2
+      pixel_write(rgba, zbuf, nbuf, (size_t)pj * fr.width + pi, acc, zmin, ncross, t_center, SPP);
+#endif
       atomic_add(&l_hits, hits);
       atomic_add(&l_nonempty, nonempty);
       if (need) atomic_max(&l_need, need);

@@ -1,0 +1,36 @@
+/* Two-phase compositing (thesis 5.5.4): the sampling phase (render.cl built
+   with GL_TWO_PHASE=2) kept every sample's sorted intersection list; this
+   kernel re-composites them when only the transfer function, the optical
+   model or the termination changed. One work-item per pixel; it calls the
+   same composite_sample as the tile renderer, so a re-composited image is
+   bit-identical to a full render with the same transfer function.
+   Build options: GL_SPP_SIDE, GL_PERSPECTIVE, GL_DOUBLE. */
+#include "shared/frame.h"
+#include "shared/real.h"
+#include "composite.h"
+
+#define SPP (GL_SPP_SIDE * GL_SPP_SIDE)
+
+__kernel void composite_lists(__global const Hit* store, __global const uint* offsets, __global const uint* counts,
+                              const GlFrame fr, const real t_center, const real pix_per_unit,
+                              __global const GlFace* faces, __global const real* nodes,
+                              __constant const float* tf_color, __constant const float* tf_opacity,
+                              __constant const float* wall_colors, __global float* rgba, __global float* zbuf,
+                              __global float* nbuf) {
+  const size_t pix = get_global_id(0);
+  if (pix >= (size_t)fr.width * fr.height) return;
+  const int pi = (int)(pix % (size_t)fr.width), pj = (int)(pix / (size_t)fr.width);
+  real acc[4] = {0, 0, 0, 0};
+  real zmin = INFINITY, ncross = 0;
+  for (int sm = 0; sm < SPP; ++sm) {
+    const size_t gs = ((size_t)pj * GL_SPP_SIDE + sm / GL_SPP_SIDE) * ((size_t)fr.width * GL_SPP_SIDE) +
+                      (size_t)pi * GL_SPP_SIDE + sm % GL_SPP_SIDE;
+    const real X = sample_x(pi * GL_SPP_SIDE + sm % GL_SPP_SIDE);
+    const real Yup = sample_y(pj * GL_SPP_SIDE + sm / GL_SPP_SIDE, fr);
+    real C[3], T, z, nc;
+    composite_sample(store + offsets[gs], (int)counts[gs], fr, t_center, pix_per_unit, X, Yup, faces, nodes,
+                     tf_color, tf_opacity, wall_colors, C, &T, &z, &nc);
+    pixel_add(acc, &zmin, &ncross, C, T, z, nc);
+  }
+  pixel_write(rgba, zbuf, nbuf, pix, acc, zmin, ncross, t_center, SPP);
+}
