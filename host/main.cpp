@@ -57,6 +57,9 @@ const char* kRenderHelp =
     "  -o, --output FILE     OpenEXR image (RGBA float32, premultiplied; adds Z and N with --aux)\n"
     "  --png FILE            also write a PNG composited over the scene's background\n"
     "  --set KEY.PATH=VALUE  override a scene key (repeatable), e.g. --set camera.parallel_scale=3\n"
+    "  --tf FILE             a transfer_function object (repeatable): render the view once, keep the\n"
+    "                        intersection lists, and re-composite one image per FILE; %d in -o/--png\n"
+    "                        becomes the FILE's index (0, 1, ...)\n"
     "  --aux                 write the Z and N channels into the EXR\n"
     "  --stats               print the SPEC 8 statistics to stdout\n"
     "  --stats-json FILE     write the statistics as JSON\n"
@@ -369,13 +372,75 @@ class Progress {
   int last_ = -1;
 };
 
+void write_outputs(RenderResult& r, const Scene& scene, const std::string& exr, const std::string& png, bool aux) {
+  if (!aux) {
+    r.image.z.clear();
+    r.image.n.clear();
+  }
+  write_exr(exr, r.image);
+  if (!png.empty()) write_png(png, r.image, scene.image.background);
+}
+
+// "out_%d.exr" with index i; a name without %d is used as is.
+std::string indexed(const std::string& pattern, size_t i) {
+  const size_t p = pattern.find("%d");
+  if (p == std::string::npos) return pattern;
+  return pattern.substr(0, p) + std::to_string(i) + pattern.substr(p + 2);
+}
+
+// One view, several transfer functions: sample once keeping the lists, then
+// re-composite per transfer function (two-phase mode).
+int render_transfer_functions(const Scene& scene, const SceneData& data, const std::vector<std::string>& tfs,
+                              const std::string& out_exr, const std::string& out_png, bool aux, bool stats,
+                              bool quiet, int device) {
+  if (tfs.size() > 1 && (out_exr.find("%d") == std::string::npos ||
+                         (!out_png.empty() && out_png.find("%d") == std::string::npos)))
+    throw UsageError("several --tf files need %d in -o (and --png) to name one image each");
+  std::vector<TransferFunctionSpec> specs;
+  for (const std::string& f : tfs) {
+    std::ifstream in(f);
+    if (!in) throw InputError(f + ": cannot open transfer-function file");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw InputError(f + ": invalid JSON: " + e.what());
+    }
+    if (j.is_object() && j.contains("transfer_function")) j = j["transfer_function"];
+    const std::string dir = std::filesystem::path(f).parent_path().string();
+    try {
+      specs.push_back(parse_transfer_function(j, "transfer_function", dir));
+    } catch (const InputError& e) {
+      throw InputError(f + ": " + e.what());
+    }
+  }
+  ClRuntime rt(device);
+  Renderer renderer(rt, scene, data);
+  Progress progress(!quiet);
+  RenderResult first = renderer.render_keep_lists([&](double f) { progress(f); });
+  if (!quiet && first.stats.two_phase_note.find("kept") == std::string::npos)
+    std::cerr << "note: " << first.stats.two_phase_note << "\n";
+  if (stats) std::cout << first.stats.to_text();
+  for (size_t i = 0; i < specs.size(); ++i) {
+    RenderResult r = renderer.recomposite(specs[i], scene.render.optical_model, scene.render.termination);
+    if (stats)
+      std::cout << "transfer function " << i << " (" << tfs[i] << "): re-composite " << r.stats.t_composite
+                << " ms\n";
+    const std::string exr = indexed(out_exr, i), png = out_png.empty() ? "" : indexed(out_png, i);
+    write_outputs(r, scene, exr, png, aux);
+    std::cout << exr << "\n";
+    if (!png.empty()) std::cout << png << "\n";
+  }
+  return kOk;
+}
+
 int cmd_render(const std::vector<std::string>& args) {
   if (has_help(args)) {
     std::cout << kRenderHelp;
     return kOk;
   }
   std::string scene_path, out_exr, out_png, stats_json, write_scene;
-  std::vector<std::string> sets;
+  std::vector<std::string> sets, tfs;
   bool stats = false, quiet = false, aux = false;
   int device = -1;
   for (size_t i = 0; i < args.size(); ++i) {
@@ -383,6 +448,7 @@ int cmd_render(const std::vector<std::string>& args) {
     if (a == "-o" || a == "--output") out_exr = need_value(args, i);
     else if (a == "--png") out_png = need_value(args, i);
     else if (a == "--set") sets.push_back(need_value(args, i));
+    else if (a == "--tf") tfs.push_back(need_value(args, i));
     else if (a == "--stats") stats = true;
     else if (a == "--stats-json") stats_json = need_value(args, i);
     else if (a == "--write-scene") write_scene = need_value(args, i);
@@ -403,15 +469,11 @@ int cmd_render(const std::vector<std::string>& args) {
   SceneData data = load_scene_data(scene);
   if (!quiet)
     for (auto& w : data.warnings) std::cerr << "warning: " << w << "\n";
+  if (!tfs.empty()) return render_transfer_functions(scene, data, tfs, out_exr, out_png, aux, stats, quiet, device);
   ClRuntime rt(device);
   Progress progress(!quiet);
   RenderResult r = render_scene(rt, scene, data, [&](double f) { progress(f); });
-  if (!aux) {
-    r.image.z.clear();
-    r.image.n.clear();
-  }
-  write_exr(out_exr, r.image);
-  if (!out_png.empty()) write_png(out_png, r.image, scene.image.background);
+  write_outputs(r, scene, out_exr, out_png, aux);
   if (stats) std::cout << r.stats.to_text();
   if (!stats_json.empty()) {
     const std::string tmp = stats_json + ".tmp";
