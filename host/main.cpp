@@ -87,6 +87,30 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Writes text to a temporary file beside `path`, then renames it: a failed
+// write leaves nothing behind and names the file.
+void write_text_file(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
+  {
+    std::ofstream out(tmp);
+    out << text;
+    out.close();
+    if (!out) {
+      std::remove(tmp.c_str());
+      const std::string dir = std::filesystem::path(path).parent_path().string();
+      throw InputError(path + ": cannot write" +
+                       (!dir.empty() && !std::filesystem::is_directory(dir) ? ": directory '" + dir + "' does not exist"
+                                                                            : std::string()));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw InputError(path + ": cannot write: " + ec.message());
+  }
+}
+
 // A scene file, or the word "demo" for the built-in demo scene.
 Scene load_scene_or_demo(const std::string& path, const std::vector<std::string>& sets) {
   if (path != "demo") return load_scene(path, sets);
@@ -318,10 +342,7 @@ int cmd_bench(const std::vector<std::string>& args) {
   j["face_references"] = warm.stats.face_references;
   j["depth_complexity"] = warm.stats.depth_complexity;
   std::cout << j.dump(2) << "\n";
-  if (!json_out.empty()) {
-    std::ofstream out(json_out);
-    out << j.dump(2) << "\n";
-  }
+  if (!json_out.empty()) write_text_file(json_out, j.dump(2) + "\n");
   return kOk;
 }
 
@@ -343,13 +364,7 @@ int cmd_demo(const std::vector<std::string>& args) {
   const std::string xyz = dir + "/demo.xyz", q = dir + "/demo.q", scene = dir + "/demo.json";
   write_plot3d_grid(xyz, d.grid);
   write_plot3d_q(q, d.grid, d.solution);
-  const std::string tmp = scene + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << demo_scene_json("demo.xyz", "demo.q").dump(2) << "\n";
-    if (!out) throw InputError(scene + ": cannot write");
-  }
-  std::filesystem::rename(tmp, scene);
+  write_text_file(scene, demo_scene_json("demo.xyz", "demo.q").dump(2) + "\n");
   std::cout << xyz << "\n" << q << "\n" << scene << "\n";
   return kOk;
 }
@@ -372,13 +387,27 @@ class Progress {
   int last_ = -1;
 };
 
-void write_outputs(RenderResult& r, const Scene& scene, const std::string& exr, const std::string& png, bool aux) {
+// All of a render's files or none: when a later one fails, the earlier ones
+// are removed again.
+void write_outputs(RenderResult& r, const Scene& scene, const std::string& exr, const std::string& png, bool aux,
+                   const std::string& stats_json = "") {
   if (!aux) {
     r.image.z.clear();
     r.image.n.clear();
   }
-  write_exr(exr, r.image);
-  if (!png.empty()) write_png(png, r.image, scene.image.background);
+  std::vector<std::string> done;
+  try {
+    write_exr(exr, r.image);
+    done.push_back(exr);
+    if (!png.empty()) {
+      write_png(png, r.image, scene.image.background);
+      done.push_back(png);
+    }
+    if (!stats_json.empty()) write_text_file(stats_json, r.stats.to_json().dump(2) + "\n");
+  } catch (...) {
+    for (auto& f : done) std::remove(f.c_str());
+    throw;
+  }
 }
 
 // "out_%d.exr" with index i; a name without %d is used as is.
@@ -418,6 +447,8 @@ int render_transfer_functions(const Scene& scene, const SceneData& data, const s
   Renderer renderer(rt, scene, data);
   Progress progress(!quiet);
   RenderResult first = renderer.render_keep_lists([&](double f) { progress(f); });
+  if (!quiet)
+    for (auto& w : first.stats.warnings) std::cerr << "warning: " << w << "\n";
   if (!quiet && first.stats.two_phase_note.find("kept") == std::string::npos)
     std::cerr << "note: " << first.stats.two_phase_note << "\n";
   if (stats) std::cout << first.stats.to_text();
@@ -463,8 +494,8 @@ int cmd_render(const std::vector<std::string>& args) {
   if (out_exr.empty()) throw UsageError("render needs -o OUT.exr");
   Scene scene = load_scene_or_demo(scene_path, sets);
   if (!write_scene.empty()) {
-    std::ofstream out(write_scene);
-    out << scene_to_json(scene).dump(2) << "\n";
+    const std::string dir = std::filesystem::path(write_scene).parent_path().string();
+    write_text_file(write_scene, scene_to_json(with_base_dir(scene, dir)).dump(2) + "\n");
   }
   SceneData data = load_scene_data(scene);
   if (!quiet)
@@ -473,17 +504,10 @@ int cmd_render(const std::vector<std::string>& args) {
   ClRuntime rt(device);
   Progress progress(!quiet);
   RenderResult r = render_scene(rt, scene, data, [&](double f) { progress(f); });
-  write_outputs(r, scene, out_exr, out_png, aux);
+  if (!quiet)
+    for (auto& w : r.stats.warnings) std::cerr << "warning: " << w << "\n";
+  write_outputs(r, scene, out_exr, out_png, aux, stats_json);
   if (stats) std::cout << r.stats.to_text();
-  if (!stats_json.empty()) {
-    const std::string tmp = stats_json + ".tmp";
-    {
-      std::ofstream out(tmp);
-      out << r.stats.to_json().dump(2) << "\n";
-      if (!out) throw InputError(stats_json + ": cannot write");
-    }
-    std::filesystem::rename(tmp, stats_json);
-  }
   std::cout << out_exr << "\n";
   if (!out_png.empty()) std::cout << out_png << "\n";
   return kOk;

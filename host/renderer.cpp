@@ -119,12 +119,22 @@ class RendererImpl : public RendererBase {
     // Scalar range and diagonal of live nodes (for "auto" range and unit distance).
     smin_ = std::numeric_limits<double>::infinity();
     smax_ = -smin_;
+    uint64_t non_finite = 0;
     for (size_t b = 0; b < grid_.blocks.size(); ++b)
       for (size_t n = 0; n < data.scalar[b].size(); ++n)
         if (grid_.blocks[b].live(int64_t(n))) {
-          smin_ = std::min(smin_, data.scalar[b][n]);
-          smax_ = std::max(smax_, data.scalar[b][n]);
+          const double v = data.scalar[b][n];
+          if (!std::isfinite(v)) {
+            ++non_finite;
+            continue;
+          }
+          smin_ = std::min(smin_, v);
+          smax_ = std::max(smax_, v);
         }
+    if (non_finite)
+      stats_.warnings.push_back(std::to_string(non_finite) + " live nodes have a non-finite " + data.scalar_name +
+                                " (NaN or Inf): segments that touch them are transparent");
+    if (!(smin_ <= smax_)) smin_ = smax_ = 0;  // no finite value at all
     diag_ = std::sqrt((box[3] - box[0]) * (box[3] - box[0]) + (box[4] - box[1]) * (box[4] - box[1]) +
                       (box[5] - box[2]) * (box[5] - box[2]));
 
@@ -447,6 +457,10 @@ class RendererImpl : public RendererBase {
   // re-composite may change (SPEC 3, 6).
   void set_transfer(const TransferFunctionSpec& tf, const std::string& model, double termination) {
     const double r0 = tf.range_auto ? smin_ : tf.range[0], r1 = tf.range_auto ? smax_ : tf.range[1];
+    if (!(r1 > r0))
+      stats_.warnings.push_back(std::string("transfer_function.range: ") +
+                                (tf.range_auto ? "the scalar is constant over the live nodes" : "the range has zero width") +
+                                " (" + std::to_string(r0) + "): u = 0 everywhere");
     const double unit = tf.unit_distance_auto ? diag_ / 100 : tf.unit_distance;
     if (!(unit > 0))
       throw InputError("transfer_function.unit_distance: the live nodes span no volume (auto unit distance is 0)");
@@ -656,6 +670,7 @@ nlohmann::json RenderStats::to_json() const {
   j["list_capacity"] = list_capacity;
   j["tiles_rerendered"] = tiles_rerendered;
   j["skipped"] = skipped;
+  j["warnings"] = warnings;
   if (!two_phase_note.empty())
     j["two_phase"] = {{"note", two_phase_note}, {"list_bytes", two_phase_list_bytes},
                       {"budget_bytes", two_phase_budget_bytes}, {"store_ms", t_two_phase_store}};

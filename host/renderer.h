@@ -35,7 +35,8 @@ struct RenderStats {
   std::vector<double> worker_busy_ms;
   double r_n_ms = 0, b_n_percent = 0;
   uint64_t list_capacity = 0, tiles_rerendered = 0;  // intersection-list overflow handling
-  std::vector<std::string> skipped;  // what the scene did not need
+  std::vector<std::string> skipped;   // what the scene did not need
+  std::vector<std::string> warnings;  // one line each, shown unless --quiet
   std::string device;
   // Two-phase mode: memory of the kept lists, its budget, what happened.
   uint64_t two_phase_list_bytes = 0, two_phase_budget_bytes = 0;

@@ -151,14 +151,17 @@ std::array<double, 3> color3(const json& v, const std::string& path) {
 // ---------------------------------------------------------------------------
 // Paths: stored resolved against the scene's directory, written back relative.
 
+bool is_builtin(const std::string& p) { return p.rfind("builtin:", 0) == 0; }
+
 std::string resolve_path(const std::string& base_dir, const std::string& p) {
+  if (is_builtin(p)) return p;  // e.g. builtin:demo names data, not a file
   fs::path q(p);
   if (q.is_absolute() || base_dir.empty()) return q.lexically_normal().string();
   return (fs::path(base_dir) / q).lexically_normal().string();
 }
 
 std::string relative_path(const std::string& base_dir, const std::string& p) {
-  if (base_dir.empty() || p.empty()) return p;
+  if (base_dir.empty() || p.empty() || is_builtin(p)) return p;
   // Two absolute paths that share nothing below the root ("/data/x" beside
   // "/work/scenes") read better absolute than as a run of "../".
   const fs::path pp(p), base = fs::path(base_dir).lexically_normal();
@@ -634,6 +637,25 @@ json scene_to_json(const Scene& s) {
                    {"tile", s.render.tile},
                    {"precision", s.render.precision}};
   return out;
+}
+
+Scene with_base_dir(Scene s, const std::string& dir) {
+  auto absolute = [](std::string& p) {
+    if (p.empty() || is_builtin(p)) return;
+    std::error_code ec;
+    fs::path a = fs::absolute(p, ec);
+    if (!ec) p = a.lexically_normal().string();
+  };
+  for (DataSource& d : s.data) {
+    absolute(d.grid);
+    absolute(d.solution);
+  }
+  for (GeometrySpec& g : s.geometry) absolute(g.file);
+  absolute(s.transfer_function.paraview_file);
+  std::error_code ec;
+  fs::path b = fs::absolute(dir.empty() ? "." : dir, ec);
+  s.base_dir = ec ? dir : b.lexically_normal().string();
+  return s;
 }
 
 }  // namespace gridlight

@@ -87,6 +87,10 @@ void apply_override(nlohmann::json& json, const std::string& assignment);
 // Scene back to JSON with every key written (defaults included, "auto" kept);
 // parse_scene(scene_to_json(s)) == s, paths written relative to base_dir.
 nlohmann::json scene_to_json(const Scene& scene);
+// The same scene with its paths made absolute and base_dir set to `dir`, so
+// that scene_to_json writes paths relative to `dir` (for a scene written to
+// another directory).
+Scene with_base_dir(Scene scene, const std::string& dir);
 // A transfer_function object alone (for --tf files in later work).
 TransferFunctionSpec parse_transfer_function(const nlohmann::json& json, const std::string& key_path,
                                              const std::string& base_dir);

@@ -1,1 +1,390 @@
-// placeholder
+// The gridlight command line, run as a real process: what it prints, its
+// exit codes (0 ok, 1 bad input, 2 usage, 3 device, 4 internal), that bad
+// input leaves no output file behind, and the images it writes.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_helpers.h"
+#include "io/image_io.h"
+#include "test_util.h"
+
+using namespace gridlight;
+using namespace gridlight::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string plot3d(const std::string& name) { return shared_path("data/plot3d/" + name); }
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// Bit-for-bit equality of two images' RGBA (NaN-safe, -0 != +0).
+::testing::AssertionResult same_rgba(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height)
+    return ::testing::AssertionFailure() << "sizes differ: " << a.width << "x" << a.height << " vs " << b.width << "x"
+                                         << b.height;
+  if (a.rgba.size() != b.rgba.size()) return ::testing::AssertionFailure() << "rgba sizes differ";
+  size_t differing = 0, first = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i)
+    if (std::memcmp(&a.rgba[i], &b.rgba[i], sizeof(float)) != 0) {
+      if (differing++ == 0) first = i;
+    }
+  if (differing == 0) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << differing << " of " << a.rgba.size() << " channel values differ; first at pixel "
+                                       << first / 4 << " channel " << first % 4 << ": " << a.rgba[first] << " vs "
+                                       << b.rgba[first];
+}
+
+bool any_coverage(const Image& im) {
+  for (size_t p = 0; p < im.rgba.size(); p += 4)
+    if (im.rgba[p + 3] > 0) return true;
+  return false;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// info
+
+TEST(CliInfo, BluntfinReportsDimensionsNoIblankAndTrailingBytesWarning) {
+  if (!shared_available()) GTEST_SKIP() << "needs ../shared/data";
+  CliResult r = run_gridlight({"info", plot3d("bluntfinxyz.bin"), plot3d("bluntfinq.bin")});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  EXPECT_TRUE(contains(r.out, "blocks: 1")) << r.describe();
+  EXPECT_TRUE(contains(r.out, "block 0: 40x32x32, 40960 nodes, 37479 cells")) << r.describe();
+  EXPECT_TRUE(contains(r.out, "iblank: none")) << r.describe();
+  EXPECT_TRUE(contains(r.out, "scalar density: min ")) << r.describe();
+  // SPEC 2: the shipped bluntfinq.bin carries 484 trailing bytes: one warning line.
+  std::vector<std::string> err = split_lines(r.err);
+  ASSERT_EQ(err.size(), 1u) << r.describe();
+  EXPECT_EQ(err[0].rfind("warning: ", 0), 0u) << r.describe();
+  EXPECT_TRUE(contains(err[0], "484 trailing bytes")) << r.describe();
+  EXPECT_TRUE(contains(err[0], "bluntfinq.bin")) << r.describe();
+}
+
+TEST(CliInfo, PostReportsIblankCounts) {
+  if (!shared_available()) GTEST_SKIP() << "needs ../shared/data";
+  CliResult r = run_gridlight({"info", plot3d("postxyz.bin"), plot3d("postq.bin")});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  EXPECT_TRUE(contains(r.out, "block 0: 38x76x38, 109744 nodes")) << r.describe();
+  EXPECT_TRUE(contains(r.out, "1 on 105412 nodes")) << r.describe();
+  EXPECT_TRUE(contains(r.out, "-1 (fringe, live) on 4332 nodes")) << r.describe();
+  EXPECT_TRUE(contains(r.out, "none blanked")) << r.describe();
+  EXPECT_FALSE(contains(r.out, "(blanked)")) << r.describe();
+  EXPECT_EQ(r.err, "") << r.describe();
+}
+
+TEST(CliInfo, Demo) {
+  CliResult r = run_gridlight({"info", "demo"});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  EXPECT_TRUE(contains(r.out, "grid: built-in demo")) << r.describe();
+  EXPECT_TRUE(contains(r.out, "blocks: 2")) << r.describe();
+  EXPECT_TRUE(contains(r.out, "block 0: ")) << r.describe();
+  EXPECT_TRUE(contains(r.out, "block 1: ")) << r.describe();
+  // Block 1 has a blanked hole where the O-grid sits.
+  EXPECT_TRUE(contains(r.out, "0 (blanked) on ")) << r.describe();
+  EXPECT_TRUE(contains(r.out, "scalar mach: ")) << r.describe();
+  EXPECT_EQ(r.err, "") << r.describe();
+}
+
+// ---------------------------------------------------------------------------
+// usage
+
+TEST(CliUsage, HelpForEveryCommandExitsZero) {
+  for (const char* cmd : {"render", "info", "devices", "demo", "bench"}) {
+    for (const char* flag : {"--help", "-h"}) {
+      CliResult r = run_gridlight({cmd, flag});
+      EXPECT_EQ(r.code, 0) << r.describe();
+      EXPECT_EQ(r.out.rfind(std::string("usage: gridlight ") + cmd, 0), 0u) << r.describe();
+    }
+  }
+  CliResult main_help = run_gridlight({"--help"});
+  EXPECT_EQ(main_help.code, 0) << main_help.describe();
+  EXPECT_TRUE(contains(main_help.out, "usage: gridlight COMMAND")) << main_help.describe();
+  CliResult version = run_gridlight({"--version"});
+  EXPECT_EQ(version.code, 0) << version.describe();
+}
+
+TEST(CliUsage, BadCommandLinesExitTwo) {
+  const std::vector<std::vector<std::string>> bad = {
+      {},                                      // no command: help text, usage error
+      {"frobnicate"},                          // unknown command
+      {"render", "demo", "-o", "x.exr", "--frob"},  // unknown option
+      {"render", "demo"},                      // no -o
+      {"render", "-o"},                        // option without its value
+      {"render", "demo", "other", "-o", "x.exr"},  // two scenes
+      {"render", "demo", "-o", "x.exr", "--device", "abc"},
+      {"info", "--frob", "demo"},
+      {"info"},
+      {"devices", "extra"},
+      {"demo"},
+      {"demo", "--frob"},
+      {"bench", "--frob", "demo"},
+      {"bench"},
+  };
+  const std::string dir = temp_dir();
+  for (auto& args : bad) {
+    CliResult r = run_gridlight(args, {}, dir);
+    EXPECT_EQ(r.code, 2) << r.describe();
+    if (!args.empty()) {
+      EXPECT_FALSE(r.err.empty()) << r.describe();
+    }
+  }
+  EXPECT_TRUE(dir_entries(dir).empty()) << "a usage error wrote a file";
+}
+
+// ---------------------------------------------------------------------------
+// malformed inputs: exit 1, one "error: " line naming the file, no output
+
+TEST(CliBadInput, EachGivesExitOneOneLineNamingTheFileAndNoOutput) {
+  if (!shared_available()) GTEST_SKIP() << "needs ../shared/data";
+  const std::string in = temp_dir();
+
+  // A truncated copy of bluntfinxyz.bin.
+  {
+    std::string bytes = read_file(plot3d("bluntfinxyz.bin"));
+    ASSERT_GT(bytes.size(), 200000u);
+    write_file(in + "/truncated.xyz", bytes.substr(0, 200000));
+  }
+  // Random bytes, fixed seed.
+  {
+    const unsigned seed = 20240611;
+    std::mt19937 gen(seed);
+    std::string bytes(10000, '\0');
+    for (char& c : bytes) c = char(gen() & 0xff);
+    write_file(in + "/random.bin", bytes);
+  }
+  auto scene = [&](const std::string& file, const std::string& grid, const std::string& extra) {
+    const std::string text = "{ \"data\": { \"grid\": \"" + grid + "\", \"solution\": \"" + plot3d("bluntfinq.bin") +
+                             "\" }" + extra + " }\n";
+    write_file(in + "/" + file, text);
+    return in + "/" + file;
+  };
+
+  struct Case {
+    std::string what, scene, names;  // names: what the message must name
+  };
+  const std::vector<Case> cases = {
+      {"truncated grid", scene("truncated.json", in + "/truncated.xyz", ""), "truncated.xyz"},
+      {"random-byte grid", scene("random.json", in + "/random.bin", ""), "random.bin"},
+      {"random bytes as the scene", in + "/random.bin", "random.bin"},
+      {"unknown scene key", scene("unknown_key.json", plot3d("bluntfinxyz.bin"), ", \"camrea\": {}"),
+       "unknown_key.json"},
+      {"bad scene value", scene("bad_value.json", plot3d("bluntfinxyz.bin"), ", \"image\": { \"width\": -5 }"),
+       "bad_value.json"},
+      {"missing grid file", scene("missing.json", in + "/no_such_grid.xyz", ""), "no_such_grid.xyz"},
+      {"2D grid", scene("grid2d.json", plot3d("multi-bin-2D.xyz"), ""), "multi-bin-2D.xyz"},
+  };
+  const std::set<std::string> inputs_before = dir_entries(in);
+  std::set<std::string> messages;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    const std::string out = temp_dir();
+    CliResult r = run_gridlight({"render", c.scene, "-o", out + "/OUT.exr", "--png", out + "/OUT.png"}, {}, out);
+    EXPECT_EQ(r.code, 1) << r.describe();
+    std::vector<std::string> lines = split_lines(r.err);
+    ASSERT_EQ(lines.size(), 1u) << "one line on stderr\n" << r.describe();
+    EXPECT_EQ(lines[0].rfind("error: ", 0), 0u) << r.describe();
+    EXPECT_TRUE(contains(lines[0], c.names)) << "the message names the file\n" << r.describe();
+    EXPECT_TRUE(messages.insert(lines[0]).second) << "message not distinct from the other cases: " << lines[0];
+    EXPECT_FALSE(fs::exists(out + "/OUT.exr"));
+    EXPECT_FALSE(fs::exists(out + "/OUT.png"));
+    EXPECT_TRUE(dir_entries(out).empty()) << "leftover file in the output directory: " << *dir_entries(out).begin();
+    EXPECT_EQ(r.out, "") << r.describe();
+  }
+  EXPECT_EQ(dir_entries(in), inputs_before) << "a failed render wrote into the input directory";
+  EXPECT_EQ(messages.size(), cases.size());
+}
+
+TEST(CliBadInput, InfoOnBadGridExitsOneNamingTheFile) {
+  if (!shared_available()) GTEST_SKIP() << "needs ../shared/data";
+  const std::string in = temp_dir();
+  write_file(in + "/truncated.xyz", read_file(plot3d("bluntfinxyz.bin")).substr(0, 200000));
+  std::mt19937 gen(20240611);
+  std::string bytes(10000, '\0');
+  for (char& c : bytes) c = char(gen() & 0xff);
+  write_file(in + "/random.bin", bytes);
+  for (const std::string& grid : {in + "/truncated.xyz", in + "/random.bin", plot3d("multi-bin-2D.xyz"),
+                                  in + "/no_such_grid.xyz"}) {
+    CliResult r = run_gridlight({"info", grid});
+    EXPECT_EQ(r.code, 1) << r.describe();
+    std::vector<std::string> lines = split_lines(r.err);
+    ASSERT_EQ(lines.size(), 1u) << r.describe();
+    EXPECT_EQ(lines[0].rfind("error: " + grid + ": ", 0), 0u) << r.describe();
+  }
+  // A Q file that does not belong to the grid.
+  CliResult r = run_gridlight({"info", plot3d("bluntfinxyz.bin"), plot3d("postq.bin")});
+  EXPECT_EQ(r.code, 1) << r.describe();
+  EXPECT_TRUE(contains(r.err, "postq.bin")) << r.describe();
+}
+
+// ---------------------------------------------------------------------------
+// outputs that cannot be written
+
+namespace {
+const std::vector<std::string> kSmall = {"--set", "image.width=64", "--set", "image.height=48"};
+std::vector<std::string> with_small(std::vector<std::string> args) {
+  args.insert(args.end(), kSmall.begin(), kSmall.end());
+  return args;
+}
+}  // namespace
+
+TEST(CliOutput, UnwritableImageOrStatsFailWithExitOne) {
+  const std::string dir = temp_dir(), missing = dir + "/missing_dir";
+  CliResult exr = run_gridlight(with_small({"render", "demo", "-o", missing + "/x.exr"}));
+  EXPECT_EQ(exr.code, 1) << exr.describe();
+  EXPECT_TRUE(contains(exr.err, missing + "/x.exr")) << exr.describe();
+  CliResult png = run_gridlight(with_small({"render", "demo", "-o", dir + "/a.exr", "--png", missing + "/a.png"}));
+  EXPECT_EQ(png.code, 1) << png.describe();
+  EXPECT_TRUE(contains(png.err, missing + "/a.png")) << png.describe();
+  CliResult js =
+      run_gridlight(with_small({"render", "demo", "-o", dir + "/b.exr", "--stats-json", missing + "/s.json"}));
+  EXPECT_EQ(js.code, 1) << js.describe();
+  EXPECT_TRUE(contains(js.err, missing + "/s.json")) << js.describe();
+  EXPECT_FALSE(fs::exists(missing));
+}
+
+// An unwritable --write-scene or bench --json path is an error naming the
+// file (exit 1), not a silent skip.
+TEST(CliOutput, UnwritableWriteSceneOrBenchJsonFailWithExitOne) {
+  const std::string dir = temp_dir(), missing = dir + "/missing_dir";
+  CliResult ws =
+      run_gridlight(with_small({"render", "demo", "-o", dir + "/c.exr", "--write-scene", missing + "/scene.json"}));
+  EXPECT_EQ(ws.code, 1) << ws.describe();
+  EXPECT_TRUE(contains(ws.err, missing + "/scene.json")) << ws.describe();
+  CliResult bench = run_gridlight(with_small({"bench", "demo", "--repeat", "1", "--json", missing + "/bench.json"}));
+  EXPECT_EQ(bench.code, 1) << bench.describe();
+  EXPECT_TRUE(contains(bench.err, missing + "/bench.json")) << bench.describe();
+}
+
+// ---------------------------------------------------------------------------
+// rendering
+
+TEST(CliRender, DemoWritesExrPngAndStatsJson) {
+  const std::string dir = temp_dir();
+  CliResult r = run_gridlight(
+      {"render", "demo", "-o", dir + "/X.exr", "--png", dir + "/X.png", "--stats", "--stats-json", dir + "/S.json"});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  ASSERT_TRUE(fs::exists(dir + "/X.exr"));
+  ASSERT_TRUE(fs::exists(dir + "/X.png"));
+  ASSERT_TRUE(fs::exists(dir + "/S.json"));
+  EXPECT_EQ(dir_entries(dir), (std::set<std::string>{"X.exr", "X.png", "S.json"})) << "no temp files left";
+  EXPECT_TRUE(contains(r.out, "bucket ratio")) << r.describe();
+  EXPECT_TRUE(contains(r.out, dir + "/X.exr")) << r.describe();
+
+  nlohmann::json j = nlohmann::json::parse(read_file(dir + "/S.json"));
+  for (const char* key : {"faces", "bucket_ratio", "largest_task", "depth_complexity", "time_ms"})
+    EXPECT_TRUE(j.contains(key)) << "stats JSON lacks " << key << ":\n" << j.dump(2);
+  EXPECT_TRUE(j["faces"].contains("in_image"));
+  EXPECT_GT(j["faces"]["in_image"].get<double>(), 0);
+  EXPECT_GE(j["bucket_ratio"].get<double>(), 1.0);
+  EXPECT_GT(j["largest_task"].get<double>(), 0);
+  EXPECT_GT(j["depth_complexity"].get<double>(), 0);
+
+  Image im = read_exr(dir + "/X.exr");
+  EXPECT_EQ(im.width, 512);
+  EXPECT_EQ(im.height, 384);
+  EXPECT_TRUE(any_coverage(im));
+  int w = 0, h = 0;
+  std::vector<unsigned char> png = read_png_rgb(dir + "/X.png", &w, &h);
+  EXPECT_EQ(w, im.width);
+  EXPECT_EQ(h, im.height);
+  EXPECT_EQ(png.size(), size_t(w) * size_t(h) * 3);
+}
+
+TEST(CliRender, DemoWrittenToFilesRendersLikeTheBuiltin) {
+  const std::string dir = temp_dir();
+  CliResult w = run_gridlight({"demo", "--write", dir + "/d"});
+  ASSERT_EQ(w.code, 0) << w.describe();
+  EXPECT_EQ(dir_entries(dir + "/d"), (std::set<std::string>{"demo.xyz", "demo.q", "demo.json"}));
+  EXPECT_TRUE(contains(w.out, dir + "/d/demo.json")) << w.describe();
+
+  CliResult from_files = run_gridlight({"render", dir + "/d/demo.json", "-o", dir + "/files.exr"});
+  ASSERT_EQ(from_files.code, 0) << from_files.describe();
+  CliResult builtin = run_gridlight({"render", "demo", "-o", dir + "/builtin.exr"});
+  ASSERT_EQ(builtin.code, 0) << builtin.describe();
+  Image a = read_exr(dir + "/files.exr"), b = read_exr(dir + "/builtin.exr");
+  EXPECT_TRUE(any_coverage(b));
+  EXPECT_TRUE(same_rgba(a, b)) << "demo.json + demo.xyz + demo.q must render bit-identically to 'render demo'";
+}
+
+// SPEC 3: a scene is everything needed to reproduce one image, so a scene
+// written by --write-scene anywhere (data paths relative to where it is
+// written; "builtin:demo" kept as is) renders the same image again.
+TEST(CliRender, WrittenSceneReproducesTheImage) {
+  const std::string dir = temp_dir();
+  ASSERT_EQ(run_gridlight({"demo", "--write", dir + "/d"}).code, 0);
+  fs::create_directories(dir + "/elsewhere");
+  CliResult first = run_gridlight(
+      with_small({"render", dir + "/d/demo.json", "-o", dir + "/first.exr", "--write-scene", dir + "/elsewhere/s.json"}));
+  ASSERT_EQ(first.code, 0) << first.describe();
+  CliResult again = run_gridlight({"render", dir + "/elsewhere/s.json", "-o", dir + "/again.exr"});
+  EXPECT_EQ(again.code, 0) << again.describe();
+  if (again.code == 0) {
+    EXPECT_TRUE(same_rgba(read_exr(dir + "/first.exr"), read_exr(dir + "/again.exr")));
+  }
+
+  CliResult demo = run_gridlight(
+      with_small({"render", "demo", "-o", dir + "/demo.exr", "--write-scene", dir + "/elsewhere/demo_scene.json"}));
+  ASSERT_EQ(demo.code, 0) << demo.describe();
+  CliResult demo_again = run_gridlight({"render", dir + "/elsewhere/demo_scene.json", "-o", dir + "/demo_again.exr"});
+  EXPECT_EQ(demo_again.code, 0) << demo_again.describe();
+  if (demo_again.code == 0) {
+    EXPECT_TRUE(same_rgba(read_exr(dir + "/demo.exr"), read_exr(dir + "/demo_again.exr")));
+  }
+}
+
+TEST(CliDeterminism, DemoIsBitIdenticalOnOneAndTwoThreads) {
+  const std::string dir = temp_dir();
+  CliResult one = run_gridlight({"render", "demo", "-o", dir + "/t1.exr"}, {"POCL_MAX_PTHREAD_COUNT=1"});
+  ASSERT_EQ(one.code, 0) << one.describe();
+  CliResult two = run_gridlight({"render", "demo", "-o", dir + "/t2.exr"}, {"POCL_MAX_PTHREAD_COUNT=2"});
+  ASSERT_EQ(two.code, 0) << two.describe();
+  Image a = read_exr(dir + "/t1.exr"), b = read_exr(dir + "/t2.exr");
+  EXPECT_TRUE(any_coverage(a));
+  EXPECT_TRUE(same_rgba(a, b)) << "SPEC 7: bit-identical for any number of threads";
+}
+
+TEST(CliDeterminism, DemoIsBitIdenticalForAnyTileSizeAndWorkerCount) {
+  // SPEC 7: the same scene gives a bit-identical image for any tile size and
+  // any number of work-groups.
+  const std::string dir = temp_dir();
+  CliResult base = run_gridlight({"render", "demo", "-o", dir + "/base.exr"});
+  ASSERT_EQ(base.code, 0) << base.describe();
+  CliResult tile8 = run_gridlight({"render", "demo", "-o", dir + "/tile8.exr", "--set", "render.tile=8"});
+  ASSERT_EQ(tile8.code, 0) << tile8.describe();
+  CliResult workers = run_gridlight({"render", "demo", "-o", dir + "/w5.exr"}, {"GRIDLIGHT_WORKERS=5"});
+  ASSERT_EQ(workers.code, 0) << workers.describe();
+  Image a = read_exr(dir + "/base.exr");
+  EXPECT_TRUE(same_rgba(a, read_exr(dir + "/tile8.exr"))) << "tile 16 vs tile 8";
+  EXPECT_TRUE(same_rgba(a, read_exr(dir + "/w5.exr"))) << "default workers vs GRIDLIGHT_WORKERS=5";
+}
+
+// ---------------------------------------------------------------------------
+// no OpenCL device
+
+TEST(CliDevice, NoOpenClDeviceExitsThree) {
+  // ocl-icd reads its vendor list from OCL_ICD_VENDORS: an empty directory
+  // leaves the loader with no platform at all.
+  const std::string vendors = temp_dir();
+  const std::string dir = temp_dir();
+  const std::vector<std::string> env = {"OCL_ICD_VENDORS=" + vendors};
+
+  CliResult devices = run_gridlight({"devices"}, env, dir);
+  EXPECT_EQ(devices.code, 3) << devices.describe();
+  EXPECT_TRUE(contains(devices.err, "no OpenCL device")) << devices.describe();
+
+  CliResult render = run_gridlight({"render", "demo", "-o", dir + "/x.exr"}, env, dir);
+  EXPECT_EQ(render.code, 3) << render.describe();
+  EXPECT_TRUE(contains(render.err, "no OpenCL device")) << render.describe();
+  EXPECT_EQ(split_lines(render.err).size(), 1u) << render.describe();
+  EXPECT_FALSE(fs::exists(dir + "/x.exr"));
+  EXPECT_TRUE(dir_entries(dir).empty());
+}

@@ -137,8 +137,10 @@ Image render_reference(const Scene& scene, const StructuredGrid& grid, const std
         lo[a] = std::min(lo[a], c[a]);
         hi[a] = std::max(hi[a], c[a]);
       }
-      smin = std::min(smin, scalar[b][size_t(n)]);
-      smax = std::max(smax, scalar[b][size_t(n)]);
+      if (std::isfinite(scalar[b][size_t(n)])) {
+        smin = std::min(smin, scalar[b][size_t(n)]);
+        smax = std::max(smax, scalar[b][size_t(n)]);
+      }
     }
   }
   const V3 centre{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
@@ -191,6 +193,11 @@ Image render_reference(const Scene& scene, const StructuredGrid& grid, const std
       breaks.push_back(ou[i] + (cap - oa[i]) / (oa[i + 1] - oa[i]) * (ou[i + 1] - ou[i]));
   }
   auto lookup = [&](double s, double* rho, double c[3]) {
+    if (!std::isfinite(s)) {  // gridlight's reading: non-finite scalars are transparent
+      *rho = 0;
+      c[0] = c[1] = c[2] = 0;
+      return;
+    }
     const double uu = std::clamp(u_of(s), 0.0, 1.0);
     const double a = tf_value(ou, oa, uu);
     *rho = -std::log(1 - std::min(a, 1 - 1e-6)) / ud;
@@ -362,7 +369,7 @@ Image render_reference(const Scene& scene, const StructuredGrid& grid, const std
             t0 = 0;
           }
           const double len = cur.t - t0;
-          if (len > 0 && exact) {
+          if (len > 0 && exact && std::isfinite(s0) && std::isfinite(cur.s)) {
             // Integrate tau' = rho, C' = c rho exp(-tau) by RK4, with pieces
             // split where u crosses a transfer-function point, 0, 1 or the cap.
             const double ua = u_of(s0), ub = u_of(cur.s);
@@ -376,8 +383,16 @@ Image render_reference(const Scene& scene, const StructuredGrid& grid, const std
             std::sort(cuts.begin(), cuts.end());
             double tau = 0, col[3] = {0, 0, 0};
             for (size_t pc = 0; pc + 1 < cuts.size(); ++pc) {
-              const int steps = 200;
-              const double f0 = cuts[pc], f1 = cuts[pc + 1], hstep = (f1 - f0) / steps * len;
+              const double f0 = cuts[pc], f1 = cuts[pc + 1];
+              // Enough RK4 steps that rho * h stays below 1/40 on the piece.
+              double rho_max = 0, cdummy[3];
+              for (int e = 0; e <= 8; ++e) {
+                double r;
+                lookup(s0 + (cur.s - s0) * (f0 + (f1 - f0) * (e + 0.5) / 9.5), &r, cdummy);
+                rho_max = std::max(rho_max, r);
+              }
+              const int steps = int(std::clamp(std::ceil(rho_max * (f1 - f0) * len * 40), 200.0, 200000.0));
+              const double hstep = (f1 - f0) / steps * len;
               auto deriv = [&](double f, double tau_now, double out[4]) {
                 double rho, c[3];
                 lookup(s0 + (cur.s - s0) * f, &rho, c);
@@ -404,6 +419,8 @@ Image render_reference(const Scene& scene, const StructuredGrid& grid, const std
             T *= std::exp(-tau);
             z = std::min(z, t0);
             if (1 - T >= scene.render.termination) stopped = true;
+          } else if (len > 0 && exact) {
+            z = std::min(z, t0);  // a transparent (non-finite) segment
           } else if (len > 0) {
             double rho0, rho1, c0[3], c1[3];
             lookup(s0, &rho0, c0);

@@ -1,0 +1,486 @@
+// The view-sort building blocks against host references: the exclusive scan
+// (kernels/scan.cl), the task order (kernels/task_order.cl), the view
+// transform (kernels/transform.cl) and the bucket sort itself
+// (kernels/view_sort.cl: count, scan, fill).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numeric>
+#include <random>
+#include <set>
+
+#include "host/cl_runtime.h"
+#include "host/grid_setup.h"
+#include "host/view_sort.h"
+#include "kernels/shared/frame.h"
+
+using namespace gridlight;
+
+namespace {
+
+ClRuntime& runtime() {
+  static ClRuntime rt;
+  return rt;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// exclusive_scan
+
+class ScanKernel : public ::testing::TestWithParam<size_t> {};
+
+TEST_P(ScanKernel, MatchesStdExclusiveScan) {
+  ClRuntime& rt = runtime();
+  const size_t n = GetParam();
+  const unsigned seed = 1234u + unsigned(n);
+  SCOPED_TRACE("n = " + std::to_string(n) + ", seed = " + std::to_string(seed));
+  std::mt19937 gen(seed);
+  std::uniform_int_distribution<uint32_t> dist(0, 1000);  // sums stay below 2^32 for n <= 2^22
+  std::vector<uint32_t> host(n);
+  for (auto& v : host) v = dist(gen);
+  std::vector<uint32_t> want(n);
+  std::exclusive_scan(host.begin(), host.end(), want.begin(), uint32_t(0));
+
+  DeviceBuffer<uint32_t> in(rt, host, "scan input");
+  DeviceBuffer<uint32_t> out(rt, n, "scan output");
+  out.fill(rt, 0xdeadbeefu, "scan output");
+  exclusive_scan(rt, in, out, n);
+  std::vector<uint32_t> got = out.download(rt, "scan output");
+  size_t bad = 0, first = n;
+  for (size_t i = 0; i < n; ++i)
+    if (got[i] != want[i] && bad++ == 0) first = i;
+  EXPECT_EQ(bad, 0u) << "first mismatch at " << first << ": got " << (first < n ? got[first] : 0) << ", want "
+                     << (first < n ? want[first] : 0);
+  EXPECT_EQ(in.download(rt, "scan input"), host) << "the input must stay untouched";
+}
+
+INSTANTIATE_TEST_SUITE_P(, ScanKernel,
+                         ::testing::Values(size_t(1), size_t(255), size_t(256), size_t(257), size_t(100000),
+                                           size_t(1) << 20));
+
+TEST(ScanKernelWrap, LargeValuesWrapModulo2To32LikeTheHost) {
+  ClRuntime& rt = runtime();
+  const size_t n = 3000;
+  std::mt19937 gen(77);
+  std::vector<uint32_t> host(n);
+  for (auto& v : host) v = uint32_t(gen());
+  std::vector<uint32_t> want(n);
+  std::exclusive_scan(host.begin(), host.end(), want.begin(), uint32_t(0));
+  DeviceBuffer<uint32_t> in(rt, host, "scan input");
+  DeviceBuffer<uint32_t> out(rt, n, "scan output");
+  exclusive_scan(rt, in, out, n);
+  EXPECT_EQ(out.download(rt, "scan output"), want);
+}
+
+// ---------------------------------------------------------------------------
+// order_tasks
+
+namespace {
+
+std::vector<uint32_t> host_order(const std::vector<uint32_t>& counts) {
+  std::vector<uint32_t> order(counts.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return counts[a] != counts[b] ? counts[a] > counts[b] : a < b;
+  });
+  return order;
+}
+
+std::vector<uint32_t> device_order(const std::vector<uint32_t>& counts) {
+  ClRuntime& rt = runtime();
+  DeviceBuffer<uint32_t> c(rt, counts, "tile counts");
+  DeviceBuffer<uint32_t> order(rt, counts.size(), "task order");
+  order.fill(rt, 0xffffffffu, "task order");
+  order_tasks(rt, c, counts.size(), order);
+  return order.download(rt, "task order");
+}
+
+}  // namespace
+
+class TaskOrderKernel : public ::testing::TestWithParam<size_t> {};
+
+TEST_P(TaskOrderKernel, CountDescendingThenIndexAscending) {
+  const size_t n = GetParam();
+  const unsigned seed = 99u + unsigned(n);
+  SCOPED_TRACE("n = " + std::to_string(n) + ", seed = " + std::to_string(seed));
+  std::mt19937 gen(seed);
+  std::uniform_int_distribution<uint32_t> few(0, 5);  // many ties
+  std::vector<uint32_t> counts(n);
+  for (auto& c : counts) c = few(gen);
+  EXPECT_EQ(device_order(counts), host_order(counts));
+}
+
+INSTANTIATE_TEST_SUITE_P(, TaskOrderKernel,
+                         ::testing::Values(size_t(1), size_t(7), size_t(4096), size_t(5000)));
+
+TEST(TaskOrderKernelEdges, AllEqualAndExtremeCounts) {
+  // All ties: the identity order.
+  std::vector<uint32_t> same(4097, 3u);
+  EXPECT_EQ(device_order(same), host_order(same));
+  // Zero and the largest count, mixed with ordinary values.
+  std::mt19937 gen(5);
+  std::vector<uint32_t> extreme(1000);
+  for (auto& c : extreme) {
+    const uint32_t r = gen() % 4;
+    c = r == 0 ? 0u : r == 1 ? 0xffffffffu : r == 2 ? 0xfffffffeu : gen();
+  }
+  EXPECT_EQ(device_order(extreme), host_order(extreme));
+}
+
+// ---------------------------------------------------------------------------
+// transform_nodes
+
+namespace {
+
+// A random orthonormal right-handed frame (u, v, w).
+void random_frame(std::mt19937& gen, double u[3], double v[3], double w[3]) {
+  std::normal_distribution<double> nd;
+  double a[3] = {nd(gen), nd(gen), nd(gen)}, b[3] = {nd(gen), nd(gen), nd(gen)};
+  auto normalize = [](double* p) {
+    const double l = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    for (int i = 0; i < 3; ++i) p[i] /= l;
+  };
+  normalize(a);
+  const double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  for (int i = 0; i < 3; ++i) b[i] -= d * a[i];
+  normalize(b);
+  for (int i = 0; i < 3; ++i) {
+    u[i] = a[i];
+    v[i] = b[i];
+  }
+  w[0] = u[1] * v[2] - u[2] * v[1];
+  w[1] = u[2] * v[0] - u[0] * v[2];
+  w[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+template <class Real>
+void check_transform(bool perspective) {
+  ClRuntime& rt = runtime();
+  const bool dbl = std::is_same<Real, double>::value;
+  const std::string options = std::string(perspective ? "-DGL_PERSPECTIVE" : "") + (dbl ? " -DGL_DOUBLE" : "");
+  const unsigned seed = 4242u + (perspective ? 1 : 0) + (dbl ? 2 : 0);
+  SCOPED_TRACE("options '" + options + "', seed " + std::to_string(seed));
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> pos(-10, 10), off(-50, 50);
+  double u[3], v[3], w[3];
+  random_frame(gen, u, v, w);
+  // Layout (host/renderer.cpp): u, v, w, centre in camera coordinates
+  // (cu0, cv0, cw0), pixels per unit (sx, sy), pixel coordinates of the view
+  // axis (ox, oy). sx != sy so a swapped index shows.
+  std::vector<Real> params = {Real(u[0]),   Real(u[1]),   Real(u[2]),  Real(v[0]),  Real(v[1]),   Real(v[2]),
+                              Real(w[0]),   Real(w[1]),   Real(w[2]),  Real(off(gen)), Real(off(gen)), Real(off(gen)),
+                              Real(23.75), Real(19.125), Real(256.5), Real(192.25)};
+  const size_t n = 1003;  // not a multiple of the work-group size
+  std::vector<Real> in(4 * n);
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) in[4 * i + c] = Real(pos(gen));
+    in[4 * i + 3] = Real(pos(gen) * 0.1);
+  }
+  DeviceBuffer<Real> d_in(rt, in, "transform input");
+  DeviceBuffer<Real> d_params(rt, params, "transform parameters");
+  const size_t guard = 4 * 64;  // entries past the end that must stay untouched
+  DeviceBuffer<Real> d_out(rt, 4 * n + guard, "transform output");
+  const Real sentinel = Real(-12345.5);
+  d_out.fill(rt, sentinel, "transform output");
+  cl::Kernel k = rt.kernel("transform", "transform_nodes", options);
+  set_arg(k, 0, d_in, "transform_nodes");
+  set_arg(k, 1, d_out, "transform_nodes");
+  set_arg(k, 2, cl_uint(n), "transform_nodes");
+  set_arg(k, 3, d_params, "transform_nodes");
+  run_1d(rt, k, n, 64, "transform_nodes");  // global rounds up past n: the kernel must guard
+  cl_check(rt.queue().finish(), "clFinish", "transform_nodes");
+  std::vector<Real> out = d_out.download(rt, "transform output");
+
+  const double eps = std::numeric_limits<Real>::epsilon();
+  auto p = [&](int i) { return double(params[size_t(i)]); };
+  size_t bad = 0;
+  for (size_t i = 0; i < n && bad < 10; ++i) {
+    const double x = in[4 * i], y = in[4 * i + 1], z = in[4 * i + 2];
+    double c[3], mag[3];
+    for (int a = 0; a < 3; ++a) {
+      c[a] = x * p(3 * a) + y * p(3 * a + 1) + z * p(3 * a + 2);
+      mag[a] = std::abs(x * p(3 * a)) + std::abs(y * p(3 * a + 1)) + std::abs(z * p(3 * a + 2));
+    }
+    double want[3], tol[3];
+    if (perspective) {
+      for (int a = 0; a < 3; ++a) {
+        want[a] = c[a] + p(9 + a);
+        tol[a] = 8 * eps * (mag[a] + std::abs(p(9 + a)));
+      }
+    } else {
+      for (int a = 0; a < 2; ++a) {
+        want[a] = (c[a] + p(9 + a)) * p(12 + a) + p(14 + a);
+        tol[a] = 8 * eps * ((mag[a] + std::abs(p(9 + a))) * p(12 + a) + std::abs(p(14 + a)));
+      }
+      want[2] = -c[2];  // depth from the plane through the data centre
+      tol[2] = 8 * eps * mag[2];
+    }
+    for (int a = 0; a < 3; ++a) {
+      const double got = out[4 * i + size_t(a)];
+      if (!(std::abs(got - want[a]) <= tol[a])) {
+        ++bad;
+        ADD_FAILURE() << "node " << i << " component " << a << ": got " << got << ", want " << want[a]
+                      << " (tolerance " << tol[a] << ")";
+      }
+    }
+    EXPECT_EQ(std::memcmp(&out[4 * i + 3], &in[4 * i + 3], sizeof(Real)), 0) << "scalar passes through, node " << i;
+  }
+  for (size_t i = 4 * n; i < out.size(); ++i) ASSERT_EQ(out[i], sentinel) << "wrote past node n - 1 at entry " << i;
+}
+
+}  // namespace
+
+TEST(TransformKernel, OrthographicMatchesHostDouble) { check_transform<float>(false); }
+TEST(TransformKernel, PerspectiveMatchesHostDouble) { check_transform<float>(true); }
+TEST(TransformKernel, DoublePrecision) {
+  if (!runtime().info().fp64) GTEST_SKIP() << "device has no fp64";
+  check_transform<double>(false);
+  check_transform<double>(true);
+}
+
+// ---------------------------------------------------------------------------
+// view_sort_count + exclusive_scan + view_sort_fill
+
+namespace {
+
+struct SortConfig {
+  int width, height, tile, q;
+};
+
+// Screen-space nodes (X, Y, dz, s) for the grid, one float4 per node in
+// global node order, built by hand (not by transform.cl).
+struct Synthetic {
+  StructuredGrid grid;
+  std::vector<float> nodes;
+};
+
+// Keeps every coordinate at least 0.05 sample away from a sample centre, so
+// the kernel's 1/64-sample safety margin cannot change which samples a box
+// holds and the host rule below is exact.
+float away_from_samples(float c, int q) {
+  const double t = double(c) * q - 0.5;
+  if (std::abs(t - std::round(t)) < 0.05) return float(c + 0.1 / q);
+  return c;
+}
+
+Synthetic make_synthetic(const SortConfig& cfg, unsigned seed) {
+  Synthetic s;
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> jitter(-1.2, 1.2);
+  auto add_block = [&](int ni, int nj, int nk, auto&& place) {
+    StructuredBlock b;
+    b.ni = ni;
+    b.nj = nj;
+    b.nk = nk;
+    for (int k = 0; k < nk; ++k)
+      for (int j = 0; j < nj; ++j)
+        for (int i = 0; i < ni; ++i) {
+          double X, Y;
+          place(i, j, k, X, Y);
+          s.nodes.push_back(away_from_samples(float(X), cfg.q));
+          s.nodes.push_back(away_from_samples(float(Y), cfg.q));
+          s.nodes.push_back(float(k));  // dz: unused by the sort
+          s.nodes.push_back(0.0f);
+          b.x.push_back(i);
+          b.y.push_back(j);
+          b.z.push_back(k);
+        }
+    s.grid.blocks.push_back(std::move(b));
+  };
+  const double W = cfg.width, H = cfg.height;
+  // Block 0: a sheared, jittered lattice that spills over the right and
+  // bottom edges of the image; faces from under one sample to several tiles.
+  add_block(8, 7, 4, [&](int i, int j, int k, double& X, double& Y) {
+    X = 2.0 + i * (W / 6.3) + 1.3 * k + jitter(gen);
+    Y = -4.0 + j * (H / 5.4) + 0.9 * k + jitter(gen);
+  });
+  // Some blanked nodes give faces of kind NONE (neither counted nor culled).
+  StructuredBlock& b0 = s.grid.blocks[0];
+  b0.iblank.assign(size_t(b0.node_count()), 1);
+  b0.iblank[size_t(b0.node_index(3, 3, 1))] = 0;
+  b0.iblank[size_t(b0.node_index(5, 2, 2))] = 0;
+  // Block 1: inside the image but between sample centres in x: every face
+  // culled for holding no sample.
+  const double gap_x = (10 + 0.5) / cfg.q + 0.1 / cfg.q;  // just right of sample column 10
+  add_block(3, 3, 3, [&](int i, int j, int k, double& X, double& Y) {
+    X = gap_x + 0.1 * i / cfg.q + 0.01 * k;
+    Y = 5.0 + 2.0 * j + 0.3 * k;
+  });
+  // Block 2: entirely left of the image.
+  add_block(3, 2, 2, [&](int i, int j, int, double& X, double& Y) {
+    X = -30.0 + 4 * i;
+    Y = 3.0 + 5 * j;
+  });
+  // Block 3: entirely above the image.
+  add_block(2, 3, 2, [&](int i, int j, int, double& X, double& Y) {
+    X = 5.0 + 4 * i;
+    Y = H + 2.0 + 5 * j;
+  });
+  // Block 4: covers the whole image and more (every tile).
+  add_block(2, 2, 2, [&](int i, int j, int, double& X, double& Y) {
+    X = -7.0 + i * (W + 14);
+    Y = -7.0 + j * (H + 14);
+  });
+  return s;
+}
+
+// The documented rule, by brute force over every sample: a face goes to
+// every tile holding a sample centre inside its screen box. Samples sit at
+// ((index + 0.5) / q) pixels, y measured up from the bottom edge (row r from
+// the top is at H - (r + 0.5) / q).
+struct HostSort {
+  std::vector<std::set<uint32_t>> buckets;  // per tile
+  std::map<uint32_t, std::array<int, 4>> rects;  // per face in image: tile x0, y0, x1, y1
+  uint64_t in_image = 0, culled = 0, references = 0;
+};
+
+HostSort host_sort(const SortConfig& cfg, const std::vector<GlFace>& faces, const std::vector<float>& nodes) {
+  const int q = cfg.q, tiles_x = (cfg.width + cfg.tile - 1) / cfg.tile, tiles_y = (cfg.height + cfg.tile - 1) / cfg.tile;
+  const int ts = cfg.tile * q;
+  HostSort h;
+  h.buckets.resize(size_t(tiles_x) * size_t(tiles_y));
+  for (uint32_t f = 0; f < faces.size(); ++f) {
+    if (faces[f].kind == GL_FACE_NONE) continue;
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (int c = 0; c < 4; ++c) {
+      const double X = nodes[4 * faces[f].v[c]], Y = nodes[4 * faces[f].v[c] + 1];
+      x0 = std::min(x0, X);
+      x1 = std::max(x1, X);
+      y0 = std::min(y0, Y);
+      y1 = std::max(y1, Y);
+    }
+    std::set<uint32_t> tiles;
+    std::array<int, 4> r = {1 << 30, 1 << 30, -1, -1};
+    for (int row = 0; row < cfg.height * q; ++row) {
+      const double y = cfg.height - (row + 0.5) / q;
+      if (y < y0 || y > y1) continue;
+      for (int col = 0; col < cfg.width * q; ++col) {
+        const double x = (col + 0.5) / q;
+        if (x < x0 || x > x1) continue;
+        const int tx = col / ts, ty = row / ts;
+        tiles.insert(uint32_t(ty * tiles_x + tx));
+        r = {std::min(r[0], tx), std::min(r[1], ty), std::max(r[2], tx), std::max(r[3], ty)};
+      }
+    }
+    if (tiles.empty()) {
+      ++h.culled;
+      continue;
+    }
+    ++h.in_image;
+    h.references += tiles.size();
+    h.rects[f] = r;
+    for (uint32_t t : tiles) h.buckets[t].insert(f);
+  }
+  return h;
+}
+
+void check_view_sort(const SortConfig& cfg, unsigned seed) {
+  ClRuntime& rt = runtime();
+  SCOPED_TRACE("image " + std::to_string(cfg.width) + "x" + std::to_string(cfg.height) + ", tile " +
+               std::to_string(cfg.tile) + ", q " + std::to_string(cfg.q) + ", seed " + std::to_string(seed));
+  Synthetic syn = make_synthetic(cfg, seed);
+  DeviceGrid dg = setup_faces(rt, syn.grid);
+  std::vector<GlFace> faces = dg.faces.download(rt, "faces");
+  HostSort want = host_sort(cfg, faces, syn.nodes);
+  // The synthetic case must exercise every branch of the rule.
+  ASSERT_GT(want.in_image, 0u);
+  ASSERT_GT(want.culled, 0u);
+  ASSERT_GT(count_faces(faces).none, 0u);
+  ASSERT_GT(want.references, want.in_image) << "some face must span several tiles";
+
+  GlFrame fr{};
+  fr.width = cfg.width;
+  fr.height = cfg.height;
+  fr.tile = cfg.tile;
+  fr.tiles_x = (cfg.width + cfg.tile - 1) / cfg.tile;
+  fr.tiles_y = (cfg.height + cfg.tile - 1) / cfg.tile;
+  fr.spp_side = cfg.q;
+  fr.perspective = 0;
+  fr.n_blocks = int(syn.grid.blocks.size());
+  const size_t n_tiles = size_t(fr.tiles_x) * size_t(fr.tiles_y);
+
+  DeviceBuffer<float> d_nodes(rt, syn.nodes, "screen nodes");
+  DeviceBuffer<cl_int4> d_rects(rt, size_t(dg.face_slots), "rects");
+  DeviceBuffer<uint32_t> d_counts(rt, n_tiles, "counts"), d_offsets(rt, n_tiles, "offsets"),
+      d_cursors(rt, n_tiles, "cursors"), d_stats(rt, 4, "stats");
+  d_counts.fill(rt, 0, "counts");
+  d_stats.fill(rt, 0, "stats");
+  cl::Kernel count = rt.kernel("view_sort", "view_sort_count", "");
+  cl::Kernel fill = rt.kernel("view_sort", "view_sort_fill", "");
+  // One launch per block, as the renderer does (face_base, n_faces).
+  for (size_t b = 0; b < syn.grid.blocks.size(); ++b) {
+    const uint32_t n = uint32_t(face_slot_count(syn.grid.blocks[b]));
+    set_arg(count, 0, dg.faces, "view_sort_count");
+    set_arg(count, 1, cl_uint(dg.blocks[b].face_offset), "view_sort_count");
+    set_arg(count, 2, cl_uint(n), "view_sort_count");
+    set_arg(count, 3, d_nodes, "view_sort_count");
+    set_arg(count, 4, fr, "view_sort_count");
+    set_arg(count, 5, d_rects, "view_sort_count");
+    set_arg(count, 6, d_counts, "view_sort_count");
+    set_arg(count, 7, d_stats, "view_sort_count");
+    run_1d(rt, count, n, 16, "view_sort_count");  // rounded-up range: the kernel must guard
+  }
+  cl_check(rt.queue().finish(), "clFinish", "view_sort_count");
+  std::vector<uint32_t> stats = d_stats.download(rt, "stats");
+  EXPECT_EQ(stats[0], want.in_image) << "faces in image";
+  EXPECT_EQ(stats[1], want.culled) << "faces culled";
+  EXPECT_EQ(stats[2], want.references) << "face references";
+  std::vector<uint32_t> counts = d_counts.download(rt, "counts");
+  for (size_t t = 0; t < n_tiles; ++t) EXPECT_EQ(counts[t], want.buckets[t].size()) << "tile " << t << " count";
+
+  std::vector<cl_int4> rects = d_rects.download(rt, "rects");
+  for (uint32_t f = 0; f < faces.size(); ++f) {
+    const cl_int4& r = rects[f];
+    auto it = want.rects.find(f);
+    if (it == want.rects.end()) {
+      EXPECT_GT(r.s[0], r.s[2]) << "face " << f << " (kind " << faces[f].kind << ") must have an empty rect";
+    } else {
+      EXPECT_EQ((std::array<int, 4>{r.s[0], r.s[1], r.s[2], r.s[3]}), it->second) << "face " << f << " tile rect";
+    }
+  }
+
+  exclusive_scan(rt, d_counts, d_offsets, n_tiles);
+  DeviceBuffer<uint32_t> d_refs(rt, std::max<size_t>(1, stats[2]), "refs");
+  d_refs.fill(rt, 0xffffffffu, "refs");
+  d_cursors.fill(rt, 0, "cursors");
+  for (size_t b = 0; b < syn.grid.blocks.size(); ++b) {
+    const uint32_t n = uint32_t(face_slot_count(syn.grid.blocks[b]));
+    set_arg(fill, 0, cl_uint(dg.blocks[b].face_offset), "view_sort_fill");
+    set_arg(fill, 1, cl_uint(n), "view_sort_fill");
+    set_arg(fill, 2, d_rects, "view_sort_fill");
+    set_arg(fill, 3, cl_int(fr.tiles_x), "view_sort_fill");
+    set_arg(fill, 4, d_offsets, "view_sort_fill");
+    set_arg(fill, 5, d_cursors, "view_sort_fill");
+    set_arg(fill, 6, d_refs, "view_sort_fill");
+    run_1d(rt, fill, n, 16, "view_sort_fill");
+  }
+  cl_check(rt.queue().finish(), "clFinish", "view_sort_fill");
+  std::vector<uint32_t> offsets = d_offsets.download(rt, "offsets");
+  std::vector<uint32_t> cursors = d_cursors.download(rt, "cursors");
+  std::vector<uint32_t> refs = d_refs.download(rt, "refs");
+  EXPECT_EQ(cursors, counts) << "every bucket filled exactly to its count";
+  uint32_t expect_offset = 0;
+  for (size_t t = 0; t < n_tiles; ++t) {
+    EXPECT_EQ(offsets[t], expect_offset) << "tile " << t << " offset";
+    expect_offset += counts[t];
+    if (offsets[t] + counts[t] > refs.size()) {
+      ADD_FAILURE() << "tile " << t << " bucket runs past the reference buffer";
+      continue;
+    }
+    std::vector<uint32_t> bucket(refs.begin() + offsets[t], refs.begin() + offsets[t] + counts[t]);
+    std::sort(bucket.begin(), bucket.end());
+    EXPECT_TRUE(std::adjacent_find(bucket.begin(), bucket.end()) == bucket.end()) << "tile " << t << " holds a face twice";
+    EXPECT_EQ(std::set<uint32_t>(bucket.begin(), bucket.end()), want.buckets[t]) << "tile " << t << " bucket";
+  }
+}
+
+}  // namespace
+
+TEST(ViewSortKernel, OneSamplePerPixelMatchesBruteForce) { check_view_sort({37, 29, 8, 1}, 11); }
+TEST(ViewSortKernel, FourSamplesPerPixelMatchesBruteForce) { check_view_sort({37, 29, 8, 2}, 12); }
+TEST(ViewSortKernel, NineSamplesLargeTilesMatchesBruteForce) { check_view_sort({45, 33, 16, 3}, 13); }
