@@ -82,6 +82,11 @@ inline void tf_eval(__constant const float* color, __constant const float* opaci
 #ifdef GL_EXPERIMENT_FLAT_TF
   *rho = s; c[0] = s; c[1] = s; c[2] = s; return;
 #endif
+  if (!isfinite(s)) { /* non-finite scalars are transparent */
+    *rho = 0;
+    c[0] = c[1] = c[2] = 0;
+    return;
+  }
   float u = (float)((s - (real)fr.range0) * (real)fr.inv_range);
   u = fr.inv_range == 0 ? 0.0f : clamp(u, 0.0f, 1.0f);
   const int io = tf_interval(opacity, fr.n_opacity, 2, u);
@@ -163,6 +168,10 @@ inline void segment_exact(__constant const float* tf_color, __constant const flo
   const real inv_ud = (real)fr.inv_unit_distance;
   const int q = fr.quadrature <= 2 ? 2 : fr.quadrature <= 4 ? 4 : 8;
   col[0] = col[1] = col[2] = 0;
+  if (!isfinite(sa) || !isfinite(sb)) { /* non-finite scalars are transparent */
+    *T_out = 1;
+    return;
+  }
   real T = 1, f_prev = 0;
   for (int guard = 0; guard < 4 * GL_MAX_TF_POINTS + 8 && f_prev < (real)1; ++guard) {
     /* next breakpoint along the segment */
