@@ -81,6 +81,67 @@ void mark_walls(const Scene& scene, const StructuredGrid& grid, const std::vecto
   }
 }
 
+// Piecewise-linear value of a transfer-function table at u (points sorted by
+// u; constant beyond the ends). after_step: at a step the later point holds
+// (SPEC 6); otherwise the value approached from the left.
+double tf_table_value(const std::vector<std::array<double, 2>>& pts, double u, bool after_step) {
+  if (u < pts.front()[0] || (!after_step && u == pts.front()[0])) return pts.front()[1];
+  size_t i = 0;
+  for (size_t k = 0; k < pts.size(); ++k)
+    if (after_step ? pts[k][0] <= u : pts[k][0] < u) i = k;
+  if (i + 1 >= pts.size()) return pts[i][1];
+  const double u0 = pts[i][0], u1 = pts[i + 1][0];
+  return pts[i][1] + (u - u0) / (u1 - u0) * (pts[i + 1][1] - pts[i][1]);
+}
+
+// The averaged model's merged knot table (GL_KNOT_STRIDE floats per knot)
+// and a uniform index with at most one knot inside each cell.
+void build_knots(const TransferFunctionSpec& tf, std::vector<float>& knots, std::vector<int>& grid) {
+  std::vector<std::vector<std::array<double, 2>>> tables(4);
+  for (auto& p : tf.opacity) tables[0].push_back({p[0], p[1]});
+  for (auto& p : tf.color)
+    for (int ch = 0; ch < 3; ++ch) tables[size_t(1 + ch)].push_back({p[0], p[size_t(1 + ch)]});
+  std::vector<double> us = {0.0};
+  for (auto& p : tf.opacity) us.push_back(p[0]);
+  for (auto& p : tf.color) us.push_back(p[0]);
+  std::sort(us.begin(), us.end());
+  us.erase(std::unique(us.begin(), us.end()), us.end());
+  while (!us.empty() && us.back() > 1) us.pop_back();
+  knots.clear();
+  for (size_t k = 0; k < us.size(); ++k) {
+    knots.push_back(float(us[k]));
+    for (auto& t : tables) {
+      const double v0 = tf_table_value(t, us[k], true);
+      double slope = 0;
+      if (k + 1 < us.size()) slope = (tf_table_value(t, us[k + 1], false) - v0) / (us[k + 1] - us[k]);
+      knots.push_back(float(v0));
+      knots.push_back(float(slope));
+    }
+  }
+  const size_t n = us.size();
+  grid.clear();
+  for (int cells = 64; cells <= 4096; cells *= 2) {
+    bool ok = true;
+    std::vector<int> inside(size_t(cells), 0);
+    for (size_t k = 0; k < n && ok; ++k) {
+      const float u = knots[k * GL_KNOT_STRIDE];
+      const float c = u * float(cells);
+      if (c == std::floor(c)) continue;  // on a cell boundary: the index has it
+      ok = ++inside[size_t(std::min(int(c), cells - 1))] <= 1;
+    }
+    if (!ok) continue;
+    grid.resize(size_t(cells));
+    for (int g = 0; g < cells; ++g) {
+      const float lo = float(g) / float(cells);
+      int i = 0;
+      for (size_t k = 0; k < n; ++k)
+        if (knots[k * GL_KNOT_STRIDE] <= lo) i = int(k);
+      grid[size_t(g)] = i;
+    }
+    return;
+  }
+}
+
 template <class Real>
 class RendererImpl : public RendererBase {
  public:
@@ -304,6 +365,8 @@ class RendererImpl : public RendererBase {
     set_arg(k, 11, d_rgba_, kn);
     set_arg(k, 12, d_z_, kn);
     set_arg(k, 13, d_n_, kn);
+    set_arg(k, 14, d_knots_, kn);
+    set_arg(k, 15, d_knot_grid_, kn);
     run_1d(rt, k, size_t(W_) * size_t(H_), 0, kn);
     cl_check(rt.queue().finish(), "clFinish", kn);
     result.stats.t_composite = ms_since(t);
@@ -484,6 +547,14 @@ class RendererImpl : public RendererBase {
     for (auto& p : tf.opacity) tf_opacity.insert(tf_opacity.end(), {float(p[0]), float(p[1])});
     d_tfc_ = DeviceBuffer<cl_float>(rt_, tf_color, "transfer function colours", CL_MEM_READ_ONLY);
     d_tfo_ = DeviceBuffer<cl_float>(rt_, tf_opacity, "transfer function opacities", CL_MEM_READ_ONLY);
+    std::vector<float> knots;
+    std::vector<int> grid;
+    build_knots(tf, knots, grid);
+    fr_.n_knots = int(knots.size() / GL_KNOT_STRIDE);
+    fr_.tf_grid = int(grid.size());
+    if (grid.empty()) grid.push_back(0);
+    d_knots_ = DeviceBuffer<cl_float>(rt_, knots, "transfer function knots", CL_MEM_READ_ONLY);
+    d_knot_grid_ = DeviceBuffer<cl_int>(rt_, grid, "transfer function knot index", CL_MEM_READ_ONLY);
   }
 
   static size_t hit_bytes() { return std::is_same<Real, double>::value ? 24 : 16; }
@@ -539,6 +610,8 @@ class RendererImpl : public RendererBase {
     set_arg(rk, 23, counting ? d_sample_offsets_ : d_dummy_, kn);
     if (kernel == &k_render_store_) set_arg(rk, 24, d_store_.buffer(), kn);
     else set_arg(rk, 24, d_dummy_.buffer(), kn);
+    set_arg(rk, 25, d_knots_, kn);
+    set_arg(rk, 26, d_knot_grid_, kn);
     // Batches only to report progress; scheduling inside a batch is dynamic.
     const size_t batches = progress && n_tasks > 256 ? 20 : 1;
     for (size_t bi = 0; bi < batches; ++bi) {
@@ -579,7 +652,8 @@ class RendererImpl : public RendererBase {
   uint32_t capacity_ = 256;
   cl::Kernel k_transform_, k_count_, k_fill_, k_render_;
   DeviceBuffer<Real> d_in_, d_nodes_, d_params_;
-  DeviceBuffer<cl_float> d_tfc_, d_tfo_, d_walls_;
+  DeviceBuffer<cl_float> d_tfc_, d_tfo_, d_walls_, d_knots_;
+  DeviceBuffer<cl_int> d_knot_grid_;
   DeviceBuffer<float> d_rgba_, d_z_, d_n_;
   DeviceBuffer<cl_int4> d_rects_;
   DeviceBuffer<uint32_t> d_counts_, d_offsets_, d_cursors_, d_order_, d_sort_stats_, d_need_, d_tile_stats_,

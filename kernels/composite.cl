@@ -16,7 +16,7 @@ __kernel void composite_lists(__global const Hit* store, __global const uint* of
                               __global const GlFace* faces, __global const real* nodes,
                               __constant const float* tf_color, __constant const float* tf_opacity,
                               __constant const float* wall_colors, __global float* rgba, __global float* zbuf,
-                              __global float* nbuf) {
+                              __global float* nbuf, __global const float* knots, __global const int* knot_grid) {
   const size_t pix = get_global_id(0);
   if (pix >= (size_t)fr.width * fr.height) return;
   const int pi = (int)(pix % (size_t)fr.width), pj = (int)(pix / (size_t)fr.width);
@@ -29,7 +29,7 @@ __kernel void composite_lists(__global const Hit* store, __global const uint* of
     const real Yup = sample_y(pj * GL_SPP_SIDE + sm / GL_SPP_SIDE, fr);
     real C[3], T, z, nc;
     composite_sample(store + offsets[gs], (int)counts[gs], fr, t_center, pix_per_unit, X, Yup, faces, nodes,
-                     tf_color, tf_opacity, wall_colors, C, &T, &z, &nc);
+                     tf_color, tf_opacity, wall_colors, knots, knot_grid, C, &T, &z, &nc);
     pixel_add(acc, &zmin, &ncross, C, T, z, nc);
   }
   pixel_write(rgba, zbuf, nbuf, pix, acc, zmin, ncross, t_center, SPP);

@@ -6,6 +6,8 @@
 #include "shared/frame.h"
 #include "shared/real.h"
 
+#define GL_HIT_CHUNK 32
+
 typedef struct {
   real t, s;
   gl_u32 key, meta;
@@ -60,7 +62,7 @@ inline float gl_log(float x) {
 }
 inline float gl_exp(float x) {
   if (x < -87.0f) return 0.0f;
-  const float n = rint(x * 1.44269504f);
+  const float n = (float)(int)(x * 1.44269504f - 0.5f); /* x <= 0 here: round to nearest by truncation */
   const float r = (x - n * 0.693359375f) + n * 2.12194440e-4f;
   const float p = 1.0f + r * (1.0f + r * (0.5f + r * (1.0f / 6.0f + r * (1.0f / 24.0f + r * (1.0f / 120.0f + r * (1.0f / 720.0f))))));
   return p * as_float(((int)n + 127) << 23); /* n in [-126, 0] here */
@@ -100,6 +102,33 @@ inline void tf_eval(__constant const float* color, __constant const float* opaci
   for (int ch = 1; ch <= 3; ++ch) c[ch - 1] = color[4 * jc + ch] + fc * (color[4 * kc + ch] - color[4 * jc + ch]);
 }
 
+
+/* Averaged model lookup through the merged knot table: between two knots
+   opacity and colour are both linear; a uniform index over u finds the
+   interval in one step (the host sizes it so). Branch-free, so the loop that
+   calls it over a chunk of hits vectorizes. */
+inline void tf_fast(__global const float* knots, __global const int* grid, const GlFrame fr, const real s, real* rho,
+                    real* r, real* g, real* b) {
+  const int finite = fabs(s) <= (real)REAL_MAX; /* false for NaN and Inf */
+  float u = (float)((s - (real)fr.range0) * (real)fr.inv_range);
+  u = (fr.inv_range == 0 || !finite) ? 0.0f : clamp(u, 0.0f, 1.0f);
+  int i;
+  if (fr.tf_grid > 0) {
+    i = grid[min((int)(u * (float)fr.tf_grid), fr.tf_grid - 1)];
+    i = (i + 1 < fr.n_knots && knots[GL_KNOT_STRIDE * (i + 1)] <= u) ? i + 1 : i;
+  } else {
+    i = 0;
+    for (int k = 1; k < fr.n_knots; ++k) i = knots[GL_KNOT_STRIDE * k] <= u ? k : i;
+  }
+  __global const float* kn = knots + GL_KNOT_STRIDE * i;
+  const float du = u - kn[0];
+  const float a = kn[1] + du * kn[2];
+  const real rr = -GL_LOG((real)1 - (real)fmin(a, 1.0f - 1e-6f)) * (real)fr.inv_unit_distance;
+  *rho = finite ? rr : (real)0;
+  *r = finite ? (real)(kn[3] + du * kn[4]) : (real)0;
+  *g = finite ? (real)(kn[5] + du * kn[6]) : (real)0;
+  *b = finite ? (real)(kn[7] + du * kn[8]) : (real)0;
+}
 
 /* ---- The "exact" optical model (SPEC 6) ----
    Along a segment s, and so u, is linear in t. The segment is split where u
@@ -256,7 +285,8 @@ inline void composite_sample(__global const Hit* list, const int n, const GlFram
                              const real pix_per_unit, const real X, const real Yup,
                              __global const GlFace* faces, __global const real* nodes,
                              __constant const float* tf_color, __constant const float* tf_opacity,
-                             __constant const float* wall_colors, real* C_out, real* T_out, real* z_out,
+                             __constant const float* wall_colors, __global const float* knots,
+                             __global const int* knot_grid, real* C_out, real* T_out, real* z_out,
                              real* ncross_out) {
   const real t0 = -t_center; /* t = 0 in list coordinates */
   real T = 1, C[3] = {0, 0, 0};
@@ -264,16 +294,35 @@ inline void composite_sample(__global const Hit* list, const int n, const GlFram
   int odd = 0, stopped = 0;
   ulong parity = 0;
   real pt = 0, ps = 0, prho = 0, pc[3] = {0, 0, 0};
+  /* Averaged model: transfer function and segment alpha for a chunk of hits
+     at a time, in loops without branches that vectorize; the walk below
+     then only accumulates. */
+  real crho[GL_HIT_CHUNK], cr[GL_HIT_CHUNK], cg[GL_HIT_CHUNK], cb[GL_HIT_CHUNK], calpha[GL_HIT_CHUNK];
+  const int averaged = fr.optical_model == GL_MODEL_AVERAGED;
   for (int k = 0; k < n; ++k) {
+    const int j = k % GL_HIT_CHUNK;
+    if (averaged && j == 0 && !stopped) {
+      const int cnt = min(GL_HIT_CHUNK, n - k);
+      for (int q = 0; q < cnt; ++q) tf_fast(knots, knot_grid, fr, list[k + q].s, &crho[q], &cr[q], &cg[q], &cb[q]);
+      for (int q = 0; q < cnt; ++q) {
+        const real rp = q > 0 ? crho[q - 1] : prho, tp = q > 0 ? list[k + q - 1].t : pt;
+        calpha[q] = GL_ALPHA((rp + crho[q]) * (real)0.5 * (list[k + q].t - tp));
+      }
+    }
     const Hit h = list[k];
     const uint kind = (h.meta >> 16) & 0xf, blk = h.meta & 0xffff;
     real rho = 0, c[3] = {0, 0, 0};
-    if (!stopped && fr.optical_model == GL_MODEL_AVERAGED) tf_eval(tf_color, tf_opacity, fr, h.s, &rho, c);
+    if (averaged && !stopped) {
+      rho = crho[j];
+      c[0] = cr[j];
+      c[1] = cg[j];
+      c[2] = cb[j];
+    }
     if (!stopped && k > 0 && odd > 0 && h.t > t0) {
       real ts = pt, r0 = prho, c0[3] = {pc[0], pc[1], pc[2]};
       if (pt < t0) { /* clip the segment at t = 0 */
         const real fs = (t0 - pt) / (h.t - pt);
-        if (fr.optical_model == GL_MODEL_AVERAGED) tf_eval(tf_color, tf_opacity, fr, ps + (h.s - ps) * fs, &r0, c0);
+        if (averaged) tf_fast(knots, knot_grid, fr, ps + (h.s - ps) * fs, &r0, &c0[0], &c0[1], &c0[2]);
         ts = t0;
       }
       const real len = h.t - ts;
@@ -285,7 +334,7 @@ inline void composite_sample(__global const Hit* list, const int n, const GlFram
           for (int ch = 0; ch < 3; ++ch) C[ch] += T * col[ch];
           T *= Ts;
         } else {
-          const real alpha = GL_ALPHA((r0 + rho) * (real)0.5 * len);
+          const real alpha = ts == pt ? calpha[j] : GL_ALPHA((r0 + rho) * (real)0.5 * len);
           for (int ch = 0; ch < 3; ++ch) C[ch] += T * (c0[ch] + c[ch]) * (real)0.5 * alpha;
           T *= (real)1 - alpha;
         }

@@ -169,7 +169,8 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
                   __constant const float* wall_colors,
                   __global Hit* scratch, __global float* rgba, __global float* zbuf, __global float* nbuf,
                   __global uint* tile_need, __global uint* tile_stats, __global uint* group_work,
-                  __global uint* sample_counts, __global const uint* sample_offsets, __global Hit* store) {
+                  __global uint* sample_counts, __global const uint* sample_offsets, __global Hit* store,
+                  __global const float* knots, __global const int* knot_grid) {
   __local TriCache tc;
   __local uint lcnt[L_SIZE * SPP];
   __local uint slot;
@@ -322,7 +323,7 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
         const real Yup = sample_y(pj * GL_SPP_SIDE + sm / GL_SPP_SIDE, fr);
         real C[3], T, z, nc;
         composite_sample(list, n, fr, t_center, pix_per_unit, X, Yup, faces, nodes, tf_color, tf_opacity,
-                         wall_colors, C, &T, &z, &nc);
+                         wall_colors, knots, knot_grid, C, &T, &z, &nc);
         pixel_add(acc, &zmin, &ncross, C, T, z, nc);
       }
 #if GL_TWO_PHASE != 2

@@ -10,6 +10,9 @@
 #define GL_MODEL_AVERAGED 0
 #define GL_MODEL_EXACT 1
 
+/* A knot: u, then value and slope per unit u of opacity, red, green, blue. */
+#define GL_KNOT_STRIDE 9
+
 typedef struct {
   gl_i32 width, height;   /* image in pixels */
   gl_i32 tile;            /* tile side in pixels */
@@ -26,7 +29,8 @@ typedef struct {
   float persp_w, persp_h;  /* perspective: width' and h' of SPEC 4 */
   gl_i32 optical_model;  /* GL_MODEL_AVERAGED or GL_MODEL_EXACT */
   gl_i32 quadrature;     /* exact model: Gauss-Legendre points per sub-interval (2, 4 or 8) */
-  float pad2, pad3;
+  gl_i32 n_knots;        /* averaged model: merged transfer-function knots (GL_KNOT_STRIDE floats each) */
+  gl_i32 tf_grid;        /* cells of the uniform knot index over u in [0, 1]; 0: search linearly */
 } GlFrame;
 
 #endif
