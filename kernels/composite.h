@@ -14,13 +14,13 @@ typedef struct {
 } Hit;
 
 /* Sample coordinates: global sample index -> image plane. */
-inline real sample_x(const int gsx) { return ((real)gsx + (real)0.5) / (real)GL_SPP_SIDE; }
-inline real sample_y(const int gsy, const GlFrame fr) {
+GL_INLINE real sample_x(const int gsx) { return ((real)gsx + (real)0.5) / (real)GL_SPP_SIDE; }
+GL_INLINE real sample_y(const int gsy, const GlFrame fr) {
   return (real)fr.height - ((real)gsy + (real)0.5) / (real)GL_SPP_SIDE;
 }
 
 /* Sort key order of SPEC 6: t, then walls first, then face index. */
-inline int hit_before(const Hit a, const Hit b) {
+GL_INLINE int hit_before(const Hit a, const Hit b) {
   if (a.t != b.t) return a.t < b.t;
   const int wa = ((a.meta >> 16) & 0xf) == GL_FACE_WALL, wb = ((b.meta >> 16) & 0xf) == GL_FACE_WALL;
   if (wa != wb) return wa;
@@ -30,14 +30,14 @@ inline int hit_before(const Hit a, const Hit b) {
 /* Index of the piecewise-linear interval holding u: the last point with
    u_i <= u (so at a step the value after the step holds), or -1 before the
    first point. */
-inline int tf_interval(__constant const float* pts, const int n, const int stride, const float u) {
+GL_INLINE int tf_interval(__constant const float* pts, const int n, const int stride, const float u) {
   int i = -1;
   for (int k = 0; k < n; ++k) i = pts[k * stride] <= u ? k : i;
   return i;
 }
 
 /* Weight of point i+1 inside interval i (0 at and beyond the ends). */
-inline float tf_weight(__constant const float* pts, const int n, const int stride, const int i, const float u) {
+GL_INLINE float tf_weight(__constant const float* pts, const int n, const int stride, const int i, const float u) {
   if (i < 0 || i + 1 >= n) return 0.0f;
   const float u0 = pts[i * stride], u1 = pts[(i + 1) * stride];
   return (u - u0) / (u1 - u0);
@@ -47,7 +47,7 @@ inline float tf_weight(__constant const float* pts, const int n, const int strid
 /* Inlined float log and exp (PoCL's are out-of-line calls that dominated the
    compositing loop): range reduction plus polynomials, accurate to a few ulp,
    well inside SPEC's float tolerances. */
-inline float gl_log(float x) {
+GL_INLINE float gl_log(float x) {
   /* x = m 2^e with m in [sqrt(1/2), sqrt(2)); x is positive and normal here */
   const int bits = as_int(x);
   int e = ((bits >> 23) & 0xff) - 127;
@@ -60,7 +60,7 @@ inline float gl_log(float x) {
   const float p = 2.0f * s * (1.0f + s2 * (1.0f / 3.0f + s2 * (0.2f + s2 * (1.0f / 7.0f + s2 * (1.0f / 9.0f)))));
   return p + (float)e * 0.69314718f;
 }
-inline float gl_exp(float x) {
+GL_INLINE float gl_exp(float x) {
   if (x < -87.0f) return 0.0f;
   const float n = (float)(int)(x * 1.44269504f - 0.5f); /* x <= 0 here: round to nearest by truncation */
   const float r = (x - n * 0.693359375f) + n * 2.12194440e-4f;
@@ -68,7 +68,7 @@ inline float gl_exp(float x) {
   return p * as_float(((int)n + 127) << 23); /* n in [-126, 0] here */
 }
 /* 1 - exp(-x) for x >= 0 without cancellation for small x. */
-inline float gl_one_minus_exp_neg(float x) {
+GL_INLINE float gl_one_minus_exp_neg(float x) {
   if (x < 0.0625f) return x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f - x * (1.0f / 720.0f))))));
   return 1.0f - gl_exp(-x);
 }
@@ -79,7 +79,7 @@ inline float gl_one_minus_exp_neg(float x) {
 #define GL_ALPHA(x) (-expm1(-(x)))
 #endif
 
-inline void tf_eval(__constant const float* color, __constant const float* opacity, const GlFrame fr,
+GL_INLINE void tf_eval(__constant const float* color, __constant const float* opacity, const GlFrame fr,
                     const real s, real* rho, real* c) {
 #ifdef GL_EXPERIMENT_FLAT_TF
   *rho = s; c[0] = s; c[1] = s; c[2] = s; return;
@@ -107,7 +107,7 @@ inline void tf_eval(__constant const float* color, __constant const float* opaci
    opacity and colour are both linear; a uniform index over u finds the
    interval in one step (the host sizes it so). Branch-free, so the loop that
    calls it over a chunk of hits vectorizes. */
-inline void tf_fast(__global const float* knots, __global const int* grid, const GlFrame fr, const real s, real* rho,
+GL_INLINE void tf_fast(__global const float* knots, __global const int* grid, const GlFrame fr, const real s, real* rho,
                     real* r, real* g, real* b) {
   const int finite = fabs(s) <= (real)REAL_MAX; /* false for NaN and Inf */
   float u = (float)((s - (real)fr.range0) * (real)fr.inv_range);
@@ -141,7 +141,7 @@ inline void tf_fast(__global const float* knots, __global const int* grid, const
    integration by parts: c0 - c1 T(l) + c' int T dt. */
 
 /* Mean of -ln g over g linear from g0 to g1, both > 0. */
-inline real mean_neg_log(const real g0, const real g1) {
+GL_INLINE real mean_neg_log(const real g0, const real g1) {
   const real gm = (g0 + g1) * (real)0.5, e = (g1 - g0) * (real)0.5 / gm;
   if (fabs(e) < (real)0.1) {
     const real e2 = e * e;
@@ -158,7 +158,7 @@ inline real mean_neg_log(const real g0, const real g1) {
 
 /* Value of a table (opacity: stride 2, comp 1; colour: stride 4, comp 1..3)
    at u, within the interval `iv` (the one holding the piece's midpoint). */
-inline real tf_lin(__constant const float* pts, const int n, const int stride, const int comp, const int iv,
+GL_INLINE real tf_lin(__constant const float* pts, const int n, const int stride, const int comp, const int iv,
                    const real u) {
   if (iv < 0) return (real)pts[comp];
   if (iv + 1 >= n) return (real)pts[iv * stride + comp];
@@ -167,7 +167,7 @@ inline real tf_lin(__constant const float* pts, const int n, const int stride, c
   return v0 + (u - u0) / (u1 - u0) * (v1 - v0);
 }
 
-inline void gl_nodes(const int q, const int i, real* x, real* w) {
+GL_INLINE void gl_nodes(const int q, const int i, real* x, real* w) {
   /* Gauss-Legendre nodes on [0, 1] and weights summing to 1 */
   if (q <= 2) {
     const real a = (real)0.5773502691896258;
@@ -188,7 +188,7 @@ inline void gl_nodes(const int q, const int i, real* x, real* w) {
   }
 }
 
-inline void segment_exact(__constant const float* tf_color, __constant const float* tf_opacity, const GlFrame fr,
+GL_INLINE void segment_exact(__constant const float* tf_color, __constant const float* tf_opacity, const GlFrame fr,
                           const real sa, const real sb, const real len, real* col, real* T_out) {
   const real r0 = (real)fr.range0, ir = (real)fr.inv_range;
   const real ua = ir == 0 ? (real)0 : (sa - r0) * ir, ub = ir == 0 ? (real)0 : (sb - r0) * ir;
@@ -281,7 +281,7 @@ inline void segment_exact(__constant const float* tf_color, __constant const flo
    1 - T reaches the termination. The one routine both the tile renderer and
    the two-phase compositing kernel call, so their images are bit-identical.
    X, Yup: the sample in image-plane pixel units (for wall shading). */
-inline void composite_sample(__global const Hit* list, const int n, const GlFrame fr, const real t_center,
+GL_INLINE void composite_sample(__global const Hit* list, const int n, const GlFrame fr, const real t_center,
                              const real pix_per_unit, const real X, const real Yup,
                              __global const GlFace* faces, __global const real* nodes,
                              __constant const float* tf_color, __constant const float* tf_opacity,
@@ -402,7 +402,7 @@ inline void composite_sample(__global const Hit* list, const int n, const GlFram
 }
 
 /* A pixel is the mean of its samples: accumulate in sample order, then write. */
-inline void pixel_add(real* acc, real* zmin, real* ncross, const real* C, const real T, const real z, const real nc) {
+GL_INLINE void pixel_add(real* acc, real* zmin, real* ncross, const real* C, const real T, const real z, const real nc) {
   acc[0] += C[0];
   acc[1] += C[1];
   acc[2] += C[2];
@@ -411,7 +411,7 @@ inline void pixel_add(real* acc, real* zmin, real* ncross, const real* C, const 
   *ncross += nc;
 }
 
-inline void pixel_write(__global float* rgba, __global float* zbuf, __global float* nbuf, const size_t pix,
+GL_INLINE void pixel_write(__global float* rgba, __global float* zbuf, __global float* nbuf, const size_t pix,
                         const real* acc, const real zmin, const real ncross, const real t_center, const int spp) {
   for (int ch = 0; ch < 4; ++ch) rgba[4 * pix + ch] = (float)(acc[ch] / (real)spp);
   zbuf[pix] = (float)(zmin + t_center);

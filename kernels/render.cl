@@ -37,7 +37,7 @@ typedef struct {
   int spanx[TRIS], spany[TRIS];  /* sample span in the tile: lo | hi << 16; empty: spanx = -1 */
 } TriCache;
 
-inline void sort3(uint* v) {
+GL_INLINE void sort3(uint* v) {
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 2 - i; ++j)
       if (v[j] > v[j + 1]) {
@@ -47,10 +47,10 @@ inline void sort3(uint* v) {
       }
 }
 
-inline int top_left(real gx, real gy) { return gx > 0 || (gx == 0 && gy < 0); }
+GL_INLINE int top_left(real gx, real gy) { return gx > 0 || (gx == 0 && gy < 0); }
 
 /* Edge setup of triangle `which` of face f into slot q of the cache. */
-inline void setup_tri(__local TriCache* tc, const int q, const GlFace f, const int which, const uint face_index,
+GL_INLINE void setup_tri(__local TriCache* tc, const int q, const GlFace f, const int which, const uint face_index,
                       __global const real* nodes, const GlFrame fr, const int tile_sx, const int tile_sy) {
   uint v[3];
   v[0] = f.v[0];
@@ -209,69 +209,98 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
         setup_tri(&tc, (int)q, faces[fi], (int)(q & 1), fi, nodes, fr, tile_sx, tile_sy);
       }
       barrier(CLK_LOCAL_MEM_FENCE);
-      /* Scan each cached triangle over the samples of its span. */
+      /* Scan each cached triangle over the samples of its span, eight
+         samples of a row at a time (explicit vectors: PoCL does not
+         vectorize this loop by itself). Each lane computes exactly what a
+         scalar test would, so shared edges still give the same bits. */
       for (uint q = lid; q < 2 * chunk; q += L_SIZE) {
         const int spanx = tc.spanx[q], spany = tc.spany[q];
         if (spanx < 0) continue;
-        const int x0 = spanx & 0xffff, x1 = spanx >> 16, y0 = spany & 0xffff, y1 = spany >> 16;
+        const int x0 = spanx & 0xffff, y0 = spany & 0xffff;
+        const int x1 = min(spanx >> 16, fr.width * GL_SPP_SIDE - 1 - tile_sx);
+        const int y1 = min(spany >> 16, fr.height * GL_SPP_SIDE - 1 - tile_sy);
         const uint tie = tc.tie[q];
+        const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
         for (int sy = y0; sy <= y1; ++sy) {
           const int gsy = tile_sy + sy;
-          if (gsy >= fr.height * GL_SPP_SIDE) break;
           const real Yup = sample_y(gsy, fr);
-          for (int sx = x0; sx <= x1; ++sx) {
-            const int gsx = tile_sx + sx;
-            if (gsx >= fr.width * GL_SPP_SIDE) break;
-            const real X = sample_x(gsx);
 #ifdef GL_PERSPECTIVE
-            const real x = X / (real)fr.width - (real)0.5, y = Yup / (real)fr.height - (real)0.5;
+          const real y = Yup / (real)fr.height - (real)0.5;
 #else
-            const real x = X, y = Yup;
+          const real y = Yup;
 #endif
-            real o[3];
-            int front = 1, back = 1;
+          for (int sx8 = x0; sx8 <= x1; sx8 += 8) {
+            const int8 sxv = (int8)(sx8) + lane;
+            const real8 Xv = (convert_real8(sxv + (int8)(tile_sx)) + (real)0.5) / (real)GL_SPP_SIDE;
+#ifdef GL_PERSPECTIVE
+            const real8 xv = Xv / (real)fr.width - (real)0.5;
+#else
+            const real8 xv = Xv;
+#endif
+            real8 ov[3];
+            intr8 front = (intr8)(-1), back = (intr8)(-1);
             for (int k = 0; k < 3; ++k) {
 #ifdef GL_PERSPECTIVE
-              o[k] = tc.ax[k][q] * x + tc.ay[k][q] * y - tc.dx[k][q];
+              ov[k] = tc.ax[k][q] * xv + tc.ay[k][q] * y - tc.dx[k][q];
 #else
-              o[k] = tc.dx[k][q] * (y - tc.ay[k][q]) - tc.dy[k][q] * (x - tc.ax[k][q]);
+              ov[k] = tc.dx[k][q] * (y - tc.ay[k][q]) - tc.dy[k][q] * (xv - tc.ax[k][q]);
 #endif
-              const int tk = (tie >> k) & 1;
-              front = front && (o[k] > 0 || (o[k] == 0 && tk));
-              back = back && (o[k] < 0 || (o[k] == 0 && !tk));
+              const intr8 tk = (intr8)(((tie >> k) & 1) ? -1 : 0);
+              const intr8 zero = ov[k] == (real8)(0);
+              front = front & ((ov[k] > (real8)(0)) | (zero & tk));
+              back = back & ((ov[k] < (real8)(0)) | (zero & ~tk));
             }
 #ifndef GL_PERSPECTIVE
-            back = 0;
+            back = (intr8)(0);
 #endif
-            if (!front && !back) continue;
-            if (back) {
-              o[0] = -o[0];
-              o[1] = -o[1];
-              o[2] = -o[2];
-            }
-            const real sum = o[0] + o[1] + o[2];
-            if (!(sum > 0)) continue;
-            /* o[1] is opposite vertex a, o[2] opposite b, o[0] opposite c. */
-            const real inv = (real)1 / sum;
-            const real ba = o[1] * inv, bb = o[2] * inv, bc = o[0] * inv;
-            Hit h;
-            h.s = ba * tc.vs[0][q] + bb * tc.vs[1][q] + bc * tc.vs[2][q];
+            const intr8 valid = convert_intr8(sxv <= (int8)(x1));
+            const intr8 hit = (front | back) & valid;
+            if (!any(hit)) continue;
+            real o0[8], o1[8], o2[8];
+            intr fr8[8], hv[8];
+            vstore8(ov[0], 0, o0);
+            vstore8(ov[1], 0, o1);
+            vstore8(ov[2], 0, o2);
+            vstore8(front, 0, fr8);
+            vstore8(hit, 0, hv);
+            for (int l = 0; l < 8; ++l) {
+              if (!hv[l]) continue;
+              const int sx = sx8 + l;
+#ifdef GL_EXPERIMENT_NO_STORE
+              lcnt[0] += 1;
+              continue;
+#endif
+              real o[3] = {o0[l], o1[l], o2[l]};
+              if (!fr8[l]) {
+                o[0] = -o[0];
+                o[1] = -o[1];
+                o[2] = -o[2];
+              }
+              const real sum = o[0] + o[1] + o[2];
+              if (!(sum > 0)) continue;
+              /* o[1] is opposite vertex a, o[2] opposite b, o[0] opposite c. */
+              const real inv = (real)1 / sum;
+              const real ba = o[1] * inv, bb = o[2] * inv, bc = o[0] * inv;
+              Hit h;
+              h.s = ba * tc.vs[0][q] + bb * tc.vs[1][q] + bc * tc.vs[2][q];
 #ifdef GL_PERSPECTIVE
-            const real Px = ba * tc.vx[0][q] + bb * tc.vx[1][q] + bc * tc.vx[2][q];
-            const real Py = ba * tc.vy[0][q] + bb * tc.vy[1][q] + bc * tc.vy[2][q];
-            const real Pz = ba * tc.vz[0][q] + bb * tc.vz[1][q] + bc * tc.vz[2][q];
-            const real ddx = x * (real)fr.persp_w, ddy = y * (real)fr.persp_h;
-            h.t = (Px * ddx + Py * ddy - Pz) / sqrt(ddx * ddx + ddy * ddy + (real)1);
+              const real x = (sample_x(tile_sx + sx)) / (real)fr.width - (real)0.5;
+              const real Px = ba * tc.vx[0][q] + bb * tc.vx[1][q] + bc * tc.vx[2][q];
+              const real Py = ba * tc.vy[0][q] + bb * tc.vy[1][q] + bc * tc.vy[2][q];
+              const real Pz = ba * tc.vz[0][q] + bb * tc.vz[1][q] + bc * tc.vz[2][q];
+              const real ddx = x * (real)fr.persp_w, ddy = y * (real)fr.persp_h;
+              h.t = (Px * ddx + Py * ddy - Pz) / sqrt(ddx * ddx + ddy * ddy + (real)1);
 #else
-            h.t = ba * tc.vz[0][q] + bb * tc.vz[1][q] + bc * tc.vz[2][q];
+              h.t = ba * tc.vz[0][q] + bb * tc.vz[1][q] + bc * tc.vz[2][q];
 #endif
-            h.key = tc.key[q];
-            h.meta = tc.meta[q];
-            /* The local sample index keeps a pixel's samples together. */
-            const int px = sx / GL_SPP_SIDE, py = sy / GL_SPP_SIDE;
-            const int ls = (py * GL_TILE + px) * SPP + (sy % GL_SPP_SIDE) * GL_SPP_SIDE + (sx % GL_SPP_SIDE);
-            const uint c = atomic_inc(&lcnt[ls]);
-            if (c < (uint)fr.capacity) lists[(size_t)ls * fr.capacity + c] = h;
+              h.key = tc.key[q];
+              h.meta = tc.meta[q];
+              /* The local sample index keeps a pixel's samples together. */
+              const int px = sx / GL_SPP_SIDE, py = sy / GL_SPP_SIDE;
+              const int ls = (py * GL_TILE + px) * SPP + (sy % GL_SPP_SIDE) * GL_SPP_SIDE + (sx % GL_SPP_SIDE);
+              const uint c = atomic_inc(&lcnt[ls]);
+              if (c < (uint)fr.capacity) lists[(size_t)ls * fr.capacity + c] = h;
+            }
           }
         }
       }
