@@ -25,10 +25,10 @@ commit="$(git -C "$here" rev-parse --short HEAD 2>/dev/null || echo unknown)"
   echo "- date: $(date -u +%Y-%m-%dT%H:%MZ), commit $commit"
   echo "- machine: $cpu, $cores cores, $mem"
   echo "- device: $device"
-  echo "- method: \`gridlight bench SCENE --repeat $repeat\`: grid set up once, one warm-up frame, then the median of $repeat frames; peak memory is the process's VmHWM"
+  echo "- method: \`gridlight bench SCENE --repeat $repeat\`: grid set up once, one warm-up frame, then the median of $repeat frames; TF-only: median of $repeat two-phase re-composites from kept lists; peak memory is the process's VmHWM after the frames (before two-phase lists are kept)"
   echo
-  echo "| scene | image | transform ms | view sort ms | task order ms | render ms | frame ms | peak MiB | faces in image | refs | depth complexity |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|"
+  echo "| scene | image | transform ms | view sort ms | task order ms | render ms | frame ms | TF-only ms | peak MiB | faces in image | refs | depth complexity |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 } > "$out"
 echo "[" > "$json"
 first=1
@@ -43,7 +43,7 @@ import json, sys
 scene, size, r = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
 m = r["median_ms"]
 print(f"| {scene} | {size}x{size} | {m['transform']:.2f} | {m['view_sort']:.2f} | {m['task_order']:.2f} | "
-      f"{m['render']:.1f} | {m['frame']:.1f} | {r['peak_rss_mib']:.0f} | {r['faces_in_image']} | "
+      f"{m['render']:.1f} | {m['frame']:.1f} | {m.get('tf_only', float('nan')):.1f} | {r['peak_rss_mib']:.0f} | {r['faces_in_image']} | "
       f"{r['face_references']} | {r['depth_complexity']:.1f} |")
 PY
   done

@@ -124,6 +124,13 @@ void set_arg(cl::Kernel& kernel, cl_uint index, const DeviceBuffer<T>& value, co
 cl::Program build_program(ClRuntime& rt, const std::string& name, const std::string& source,
                           const std::string& options);
 
+// Sets every argument of a kernel in order: set_args(k, "name", a0, a1, ...).
+template <class... Args>
+void set_args(cl::Kernel& kernel, const char* kernel_name, const Args&... args) {
+  cl_uint index = 0;
+  (set_arg(kernel, index++, args, kernel_name), ...);
+}
+
 // Enqueues a 1D range of `global` items (rounded up to `local` when local > 0).
 void run_1d(ClRuntime& rt, cl::Kernel& kernel, size_t global, size_t local, const char* kernel_name);
 

@@ -280,7 +280,8 @@ const char* kBenchHelp =
     "usage: gridlight bench SCENE [--repeat N] [--set KEY.PATH=VALUE ...] [--device N] [--json FILE]\n"
     "\n"
     "Sets the grid up once, renders one warm-up frame, then N frames (default 7), and prints\n"
-    "the median time of each phase, the whole frame, and the process's peak resident memory.\n";
+    "the median time of each phase, the whole frame, a transfer-function-only re-composite\n"
+    "(two-phase mode) and the process's peak resident memory.\n";
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -329,14 +330,29 @@ int cmd_bench(const std::vector<std::string>& args) {
     times["render"].push_back(s.t_render);
     times["frame"].push_back(s.t_total);
   }
+  // Two-phase: sample once keeping the lists, then time transfer-function-only
+  // re-composites (same transfer function: the same work as any other).
+  const long peak_frames_kib = peak_rss_kib();
+  RenderResult kept = renderer.render_keep_lists();
+  std::vector<double> tf_only;
+  if (kept.stats.two_phase_note.find("kept") != std::string::npos) {
+    renderer.recomposite(scene.transfer_function, scene.render.optical_model, scene.render.termination);
+    for (int r = 0; r < repeat; ++r)
+      tf_only.push_back(renderer.recomposite(scene.transfer_function, scene.render.optical_model,
+                                             scene.render.termination).stats.t_total);
+  }
   nlohmann::json j;
   j["scene"] = scene_path;
+  j["two_phase"] = kept.stats.two_phase_note;
+  j["two_phase_list_mib"] = double(kept.stats.two_phase_list_bytes) / (1024.0 * 1024.0);
+  if (!tf_only.empty()) j["median_ms"]["tf_only"] = median(tf_only);
   j["overrides"] = sets;
   j["device"] = rt.info().name + " (" + rt.info().platform + ", " + rt.info().driver + ")";
   j["repeat"] = repeat;
   j["prepare_ms"] = warm.stats.t_prepare;
   for (auto& [k, v] : times) j["median_ms"][k] = median(v);
-  j["peak_rss_mib"] = double(peak_rss_kib()) / 1024.0;
+  j["peak_rss_mib"] = double(peak_frames_kib) / 1024.0;
+  j["peak_rss_two_phase_mib"] = double(peak_rss_kib()) / 1024.0;
   j["image"] = std::to_string(scene.image.width) + "x" + std::to_string(scene.image.height);
   j["faces_in_image"] = warm.stats.faces_in_image;
   j["face_references"] = warm.stats.face_references;

@@ -351,22 +351,8 @@ class RendererImpl : public RendererBase {
     result.stats = stats_;
     const char* kn = "composite_lists";
     cl::Kernel& k = k_composite_;
-    set_arg(k, 0, d_store_.buffer(), kn);
-    set_arg(k, 1, d_sample_offsets_, kn);
-    set_arg(k, 2, d_sample_counts_, kn);
-    set_arg(k, 3, fr_, kn);
-    set_arg(k, 4, Real(t_center_), kn);
-    set_arg(k, 5, Real(pix_), kn);
-    set_arg(k, 6, dg_.faces, kn);
-    set_arg(k, 7, d_nodes_, kn);
-    set_arg(k, 8, d_tfc_, kn);
-    set_arg(k, 9, d_tfo_, kn);
-    set_arg(k, 10, d_walls_, kn);
-    set_arg(k, 11, d_rgba_, kn);
-    set_arg(k, 12, d_z_, kn);
-    set_arg(k, 13, d_n_, kn);
-    set_arg(k, 14, d_knots_, kn);
-    set_arg(k, 15, d_knot_grid_, kn);
+    set_args(k, kn, d_store_.buffer(), d_sample_offsets_, d_sample_counts_, fr_, Real(t_center_), Real(pix_), dg_.faces,
+             d_nodes_, d_tfc_, d_tfo_, d_walls_, d_rgba_, d_z_, d_n_, d_knots_, d_knot_grid_);
     run_1d(rt, k, size_t(W_) * size_t(H_), 0, kn);
     cl_check(rt.queue().finish(), "clFinish", kn);
     result.stats.t_composite = ms_since(t);
@@ -390,10 +376,7 @@ class RendererImpl : public RendererBase {
 
     // Transform.
     auto t = Clock::now();
-    set_arg(k_transform_, 0, d_in_, "transform_nodes");
-    set_arg(k_transform_, 1, d_nodes_, "transform_nodes");
-    set_arg(k_transform_, 2, cl_uint(n_nodes), "transform_nodes");
-    set_arg(k_transform_, 3, d_params_, "transform_nodes");
+    set_args(k_transform_, "transform_nodes", d_in_, d_nodes_, cl_uint(n_nodes), d_params_);
     run_1d(rt, k_transform_, n_nodes, 0, "transform_nodes");
     cl_check(rt.queue().finish(), "clFinish", "transform_nodes");
     st.t_transform = ms_since(t);
@@ -406,14 +389,8 @@ class RendererImpl : public RendererBase {
     for (size_t b : visible_blocks_) {
       const GlBlock& blk = dg_.blocks[b];
       const uint32_t n = uint32_t(face_slot_count(grid_.blocks[b]));
-      set_arg(k_count_, 0, dg_.faces, "view_sort_count");
-      set_arg(k_count_, 1, cl_uint(blk.face_offset), "view_sort_count");
-      set_arg(k_count_, 2, cl_uint(n), "view_sort_count");
-      set_arg(k_count_, 3, d_nodes_, "view_sort_count");
-      set_arg(k_count_, 4, fr_, "view_sort_count");
-      set_arg(k_count_, 5, d_rects_, "view_sort_count");
-      set_arg(k_count_, 6, d_counts_, "view_sort_count");
-      set_arg(k_count_, 7, d_sort_stats_, "view_sort_count");
+      set_args(k_count_, "view_sort_count", dg_.faces, cl_uint(blk.face_offset), cl_uint(n), d_nodes_, fr_, d_rects_,
+               d_counts_, d_sort_stats_);
       run_1d(rt, k_count_, n, 0, "view_sort_count");
     }
     cl_check(rt.queue().finish(), "clFinish", "view_sort_count");
@@ -434,13 +411,8 @@ class RendererImpl : public RendererBase {
     for (size_t b : visible_blocks_) {
       const GlBlock& blk = dg_.blocks[b];
       const uint32_t n = uint32_t(face_slot_count(grid_.blocks[b]));
-      set_arg(k_fill_, 0, cl_uint(blk.face_offset), "view_sort_fill");
-      set_arg(k_fill_, 1, cl_uint(n), "view_sort_fill");
-      set_arg(k_fill_, 2, d_rects_, "view_sort_fill");
-      set_arg(k_fill_, 3, cl_int(fr_.tiles_x), "view_sort_fill");
-      set_arg(k_fill_, 4, d_offsets_, "view_sort_fill");
-      set_arg(k_fill_, 5, d_cursors_, "view_sort_fill");
-      set_arg(k_fill_, 6, d_refs_, "view_sort_fill");
+      set_args(k_fill_, "view_sort_fill", cl_uint(blk.face_offset), cl_uint(n), d_rects_, cl_int(fr_.tiles_x),
+               d_offsets_, d_cursors_, d_refs_);
       run_1d(rt, k_fill_, n, 0, "view_sort_fill");
     }
     cl_check(rt.queue().finish(), "clFinish", "view_sort_fill");

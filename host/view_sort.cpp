@@ -7,19 +7,13 @@ void exclusive_scan(ClRuntime& rt, DeviceBuffer<uint32_t>& in, DeviceBuffer<uint
   const size_t groups = (n + per - 1) / per;
   DeviceBuffer<uint32_t> sums(rt, groups, "scan block sums");
   cl::Kernel k = rt.kernel("scan", "scan_blocks");
-  set_arg(k, 0, in, "scan_blocks");
-  set_arg(k, 1, out, "scan_blocks");
-  set_arg(k, 2, sums, "scan_blocks");
-  set_arg(k, 3, cl_uint(n), "scan_blocks");
-  set_arg(k, 4, cl::Local(per * sizeof(uint32_t)), "scan_blocks");
+  set_args(k, "scan_blocks", in, out, sums, cl_uint(n), cl::Local(per * sizeof(uint32_t)));
   run_1d(rt, k, groups * L, L, "scan_blocks");
   if (groups > 1) {
     DeviceBuffer<uint32_t> scanned(rt, groups, "scan block offsets");
     exclusive_scan(rt, sums, scanned, groups);
     cl::Kernel add = rt.kernel("scan", "scan_add");
-    set_arg(add, 0, out, "scan_add");
-    set_arg(add, 1, scanned, "scan_add");
-    set_arg(add, 2, cl_uint(n), "scan_add");
+    set_args(add, "scan_add", out, scanned, cl_uint(n));
     run_1d(rt, add, n, L, "scan_add");
   }
 }
@@ -29,10 +23,7 @@ void order_tasks(ClRuntime& rt, DeviceBuffer<uint32_t>& counts, size_t n, Device
   while (padded < n) padded <<= 1;
   DeviceBuffer<cl_ulong> keys(rt, padded, "task keys");
   cl::Kernel kk = rt.kernel("task_order", "task_keys");
-  set_arg(kk, 0, counts, "task_keys");
-  set_arg(kk, 1, cl_uint(n), "task_keys");
-  set_arg(kk, 2, keys, "task_keys");
-  set_arg(kk, 3, cl_uint(padded), "task_keys");
+  set_args(kk, "task_keys", counts, cl_uint(n), keys, cl_uint(padded));
   run_1d(rt, kk, padded, 0, "task_keys");
   cl::Kernel bs = rt.kernel("task_order", "bitonic_step");
   set_arg(bs, 0, keys, "bitonic_step");
@@ -43,9 +34,7 @@ void order_tasks(ClRuntime& rt, DeviceBuffer<uint32_t>& counts, size_t n, Device
       run_1d(rt, bs, padded, 0, "bitonic_step");
     }
   cl::Kernel ex = rt.kernel("task_order", "task_extract");
-  set_arg(ex, 0, keys, "task_extract");
-  set_arg(ex, 1, cl_uint(n), "task_extract");
-  set_arg(ex, 2, order, "task_extract");
+  set_args(ex, "task_extract", keys, cl_uint(n), order);
   run_1d(rt, ex, n, 0, "task_extract");
 }
 

@@ -7,32 +7,18 @@
 
 #include "host/renderer.h"
 #include "reference/reference_renderer.h"
+#include "kernel_test_util.h"
 #include "test_util.h"
 
 using namespace gridlight;
 
 namespace {
 
-ClRuntime& runtime() {
-  static ClRuntime rt;
-  return rt;
-}
+using test::runtime;
 
-double max_abs(const Image& a, const Image& b) {
-  double m = 0;
-  for (size_t i = 0; i < a.rgba.size(); ++i) m = std::max(m, std::fabs(double(a.rgba[i]) - double(b.rgba[i])));
-  return m;
-}
-double rmse(const Image& a, const Image& b) {
-  double s = 0;
-  for (size_t i = 0; i < a.rgba.size(); ++i) s += std::pow(double(a.rgba[i]) - double(b.rgba[i]), 2);
-  return std::sqrt(s / double(a.rgba.size()));
-}
-double mean_alpha(const Image& a) {
-  double s = 0;
-  for (size_t p = 3; p < a.rgba.size(); p += 4) s += a.rgba[p];
-  return s / double(a.rgba.size() / 4);
-}
+double max_abs(const Image& a, const Image& b) { return test::image_max_abs(a, b); }
+double rmse(const Image& a, const Image& b) { return test::image_rmse(a, b); }
+using test::mean_alpha;
 
 Scene anchor(const std::string& name, int size, std::vector<std::string> sets) {
   sets.push_back("image.width=" + std::to_string(size));

@@ -7,6 +7,7 @@
 
 #include "host/renderer.h"
 #include "reference/reference_renderer.h"
+#include "kernel_test_util.h"
 #include "test_util.h"
 
 using namespace gridlight;
@@ -14,10 +15,7 @@ using nlohmann::json;
 
 namespace {
 
-ClRuntime& runtime() {
-  static ClRuntime rt;
-  return rt;
-}
+using test::runtime;
 
 using Field = double (*)(double, double, double);
 double smooth(double x, double y, double z) { return 0.5 + 0.3 * std::sin(2 * x) * std::cos(1.5 * y) + 0.1 * z; }

@@ -11,6 +11,7 @@
 #include "io/plot3d_reader.h"
 #include "io/scalars.h"
 #include "reference/reference_renderer.h"
+#include "kernel_test_util.h"
 #include "test_util.h"
 
 using namespace gridlight;
@@ -18,10 +19,7 @@ using nlohmann::json;
 
 namespace {
 
-ClRuntime& runtime() {
-  static ClRuntime rt;
-  return rt;
-}
+using test::runtime;
 
 struct Diff {
   double rmse = 0, max_abs = 0;

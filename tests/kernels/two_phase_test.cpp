@@ -6,16 +6,14 @@
 
 #include "host/renderer.h"
 #include "io/demo_dataset.h"
+#include "kernel_test_util.h"
 #include "test_util.h"
 
 using namespace gridlight;
 
 namespace {
 
-ClRuntime& runtime() {
-  static ClRuntime rt;
-  return rt;
-}
+using test::runtime;
 
 bool same_bits(const Image& a, const Image& b) {
   return a.rgba.size() == b.rgba.size() &&
