@@ -391,7 +391,7 @@ class RendererImpl : public RendererBase {
       const uint32_t n = uint32_t(face_slot_count(grid_.blocks[b]));
       set_args(k_count_, "view_sort_count", dg_.faces, cl_uint(blk.face_offset), cl_uint(n), d_nodes_, fr_, d_rects_,
                d_counts_, d_sort_stats_);
-      run_1d(rt, k_count_, n, 0, "view_sort_count");
+      run_1d(rt, k_count_, n, 128, "view_sort_count");
     }
     cl_check(rt.queue().finish(), "clFinish", "view_sort_count");
     st.t_sort_count = ms_since(t);

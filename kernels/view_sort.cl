@@ -50,30 +50,39 @@ inline int4 face_sample_rect(const GlFace f, __global const real* nodes, const G
 
 /* Per face: its tile rectangle (x0, y0, x1, y1 in tiles; empty when culled)
    and one atomic count per touched tile. stats: [0] faces in image,
-   [1] faces culled, [2] references. */
+   [1] faces culled, [2] references; summed per work-group in local memory
+   first, so the shared counters see one atomic per group, not per face. */
 __kernel void view_sort_count(__global const GlFace* faces, const uint face_base, const uint n_faces,
                               __global const real* nodes, const GlFrame fr, __global int4* rects,
                               __global uint* counts, __global uint* stats) {
+  __local uint l_stats[3];
+  if (get_local_id(0) == 0) l_stats[0] = l_stats[1] = l_stats[2] = 0;
+  barrier(CLK_LOCAL_MEM_FENCE);
   const uint f = face_base + get_global_id(0);
-  if (f >= face_base + n_faces) return;
-  const GlFace face = faces[f];
-  if (face.kind == GL_FACE_NONE) {
-    rects[f] = (int4)(1, 1, 0, 0);
-    return;
+  if (f < face_base + n_faces) {
+    const GlFace face = faces[f];
+    int4 t = (int4)(1, 1, 0, 0);
+    if (face.kind != GL_FACE_NONE) {
+      const int4 r = face_sample_rect(face, nodes, fr);
+      if (r.x > r.z) {
+        atomic_inc(&l_stats[1]);
+      } else {
+        const int ts = fr.tile * fr.spp_side;
+        t = (int4)(r.x / ts, r.y / ts, r.z / ts, r.w / ts);
+        for (int ty = t.y; ty <= t.w; ++ty)
+          for (int tx = t.x; tx <= t.z; ++tx) atomic_inc(&counts[ty * fr.tiles_x + tx]);
+        atomic_inc(&l_stats[0]);
+        atomic_add(&l_stats[2], (uint)((t.z - t.x + 1) * (t.w - t.y + 1)));
+      }
+    }
+    rects[f] = t;
   }
-  const int4 r = face_sample_rect(face, nodes, fr);
-  if (r.x > r.z) {
-    rects[f] = (int4)(1, 1, 0, 0);
-    atomic_inc(&stats[1]);
-    return;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (get_local_id(0) == 0) {
+    atomic_add(&stats[0], l_stats[0]);
+    atomic_add(&stats[1], l_stats[1]);
+    atomic_add(&stats[2], l_stats[2]);
   }
-  const int ts = fr.tile * fr.spp_side;
-  const int4 t = (int4)(r.x / ts, r.y / ts, r.z / ts, r.w / ts);
-  rects[f] = t;
-  for (int ty = t.y; ty <= t.w; ++ty)
-    for (int tx = t.x; tx <= t.z; ++tx) atomic_inc(&counts[ty * fr.tiles_x + tx]);
-  atomic_inc(&stats[0]);
-  atomic_add(&stats[2], (uint)((t.z - t.x + 1) * (t.w - t.y + 1)));
 }
 
 /* Per face: write its index into each touched tile's bucket. The order inside
