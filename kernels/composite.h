@@ -298,18 +298,34 @@ GL_INLINE void composite_sample(__global const Hit* list, const int n, const GlF
      at a time, in loops without branches that vectorize; the walk below
      then only accumulates. */
   real crho[GL_HIT_CHUNK], cr[GL_HIT_CHUNK], cg[GL_HIT_CHUNK], cb[GL_HIT_CHUNK], calpha[GL_HIT_CHUNK];
+  real ct[GL_HIT_CHUNK], cs[GL_HIT_CHUNK];
+  gl_u32 ckey[GL_HIT_CHUNK], cmeta[GL_HIT_CHUNK];
   const int averaged = fr.optical_model == GL_MODEL_AVERAGED;
   for (int k = 0; k < n; ++k) {
     const int j = k % GL_HIT_CHUNK;
-    if (averaged && j == 0 && !stopped) {
+    if (j == 0) {
+      /* the next chunk of hits, read from global memory once */
       const int cnt = min(GL_HIT_CHUNK, n - k);
-      for (int q = 0; q < cnt; ++q) tf_fast(knots, knot_grid, fr, list[k + q].s, &crho[q], &cr[q], &cg[q], &cb[q]);
       for (int q = 0; q < cnt; ++q) {
-        const real rp = q > 0 ? crho[q - 1] : prho, tp = q > 0 ? list[k + q - 1].t : pt;
-        calpha[q] = GL_ALPHA((rp + crho[q]) * (real)0.5 * (list[k + q].t - tp));
+        const Hit hq = list[k + q];
+        ct[q] = hq.t;
+        cs[q] = hq.s;
+        ckey[q] = hq.key;
+        cmeta[q] = hq.meta;
+      }
+      if (averaged && !stopped) {
+        for (int q = 0; q < cnt; ++q) tf_fast(knots, knot_grid, fr, cs[q], &crho[q], &cr[q], &cg[q], &cb[q]);
+        for (int q = 0; q < cnt; ++q) {
+          const real rp = q > 0 ? crho[q - 1] : prho, tp = q > 0 ? ct[q - 1] : pt;
+          calpha[q] = GL_ALPHA((rp + crho[q]) * (real)0.5 * (ct[q] - tp));
+        }
       }
     }
-    const Hit h = list[k];
+    Hit h;
+    h.t = ct[j];
+    h.s = cs[j];
+    h.key = ckey[j];
+    h.meta = cmeta[j];
     const uint kind = (h.meta >> 16) & 0xf, blk = h.meta & 0xffff;
     real rho = 0, c[3] = {0, 0, 0};
     if (averaged && !stopped) {
