@@ -150,7 +150,9 @@ class RendererImpl : public RendererBase {
     const bool dbl = std::is_same<Real, double>::value;
     if (dbl && !rt.info().fp64)
       throw DeviceError("render.precision: double needs fp64, which " + rt.info().name + " does not offer");
-    if (!scene.geometry.empty()) throw InputError("geometry: embedded geometry is not implemented yet in this build");
+    if (!scene.geometry.empty())
+      throw InputError("geometry: embedded geometry (OBJ surfaces) is not supported by this version of gridlight; "
+                       "remove the geometry key");
     if (grid_.blocks.size() > 0xffff)
       throw InputError(grid_.path + ": more than 65535 blocks, more than the renderer indexes");
 
