@@ -402,6 +402,12 @@ GL_INLINE void composite_sample(__global const Hit* list, const int n, const GlF
       }
     }
     if (h.t > t0) ncross += 1;
+    if (stopped && h.t > t0) {
+      /* The list is sorted: every later crossing has t > 0 too. Nothing else
+         after the stop matters. */
+      ncross += (real)(n - 1 - k);
+      break;
+    }
     pt = h.t;
     ps = h.s;
     prho = rho;
