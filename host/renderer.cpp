@@ -355,7 +355,7 @@ class RendererImpl : public RendererBase {
     cl::Kernel& k = k_composite_;
     set_args(k, kn, d_store_.buffer(), d_sample_offsets_, d_sample_counts_, fr_, Real(t_center_), Real(pix_), dg_.faces,
              d_nodes_, d_tfc_, d_tfo_, d_walls_, d_rgba_, d_z_, d_n_, d_knots_, d_knot_grid_);
-    run_1d(rt, k, size_t(W_) * size_t(H_), 0, kn);
+    run_1d(rt, k, size_t(W_) * size_t(H_), 64, kn);
     cl_check(rt.queue().finish(), "clFinish", kn);
     result.stats.t_composite = ms_since(t);
     result.image.width = W_;
