@@ -39,13 +39,13 @@ void register_all() {
     nlohmann::json j = demo_scene_json(kBuiltinDemo, "");
     j["data"].erase("solution");
     benchmark::RegisterBenchmark("frame/demo", frame_bench, parse_scene(j, ""))
-        ->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+        ->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
   }
   for (const char* name : {"bluntfin_anchor", "post_anchor"}) {
     const std::string path = std::string(GRIDLIGHT_SHARED_DIR) + "/scenes/" + name + ".json";
     if (!std::filesystem::exists(path)) continue;
     benchmark::RegisterBenchmark((std::string("frame/") + name).c_str(), frame_bench, load_scene(path))
-        ->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+        ->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
   }
 }
 
