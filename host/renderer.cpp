@@ -258,11 +258,24 @@ class RendererImpl : public RendererBase {
 
     const std::string geo = std::string(cam_.perspective ? " -DGL_PERSPECTIVE" : "") + (dbl ? " -DGL_DOUBLE" : "");
     const size_t L = size_t(tile_) * size_t(tile_);
-    if (L > rt.info().max_work_group)
+    // A tile is one work-group of tile x tile work-items. 1024 is the portable
+    // limit (GPUs), and PoCL's 4096-item groups overflow its thread stacks.
+    const size_t max_items = std::min<size_t>(rt.info().max_work_group, 1024);
+    if (L > max_items)
       throw InputError("render.tile: " + std::to_string(tile_) + "x" + std::to_string(tile_) + " = " +
-                       std::to_string(L) + " work-items per tile exceed the device's work-group limit of " +
-                       std::to_string(rt.info().max_work_group));
+                       std::to_string(L) + " work-items per tile exceed the limit of " + std::to_string(max_items) +
+                       " on " + rt.info().name + " (use a tile of at most " +
+                       std::to_string(int(std::sqrt(double(max_items)))) + ")");
     const int chunk = int(std::min<size_t>(128, std::max<size_t>(1, L / 2)));
+    // Local memory of render_tiles: the triangle cache (24 reals and 5 words
+    // per triangle) and one list length per sample of the tile.
+    const uint64_t local_bytes = uint64_t(2 * chunk) * (24 * sizeof(Real) + 5 * 4) +
+                                 uint64_t(L) * uint64_t(q_) * uint64_t(q_) * 4 + 64;
+    if (local_bytes > rt.info().local_mem)
+      throw InputError("render.tile: a " + std::to_string(tile_) + "x" + std::to_string(tile_) + " tile with " +
+                       std::to_string(q_ * q_) + " samples per pixel needs " + std::to_string(local_bytes / 1024) +
+                       " KiB of local memory; " + rt.info().name + " has " +
+                       std::to_string(rt.info().local_mem / 1024) + " KiB: use a smaller render.tile");
     const std::string render_opts = "-DGL_TILE=" + std::to_string(tile_) + " -DGL_SPP_SIDE=" + std::to_string(q_) +
                                     " -DGL_CHUNK=" + std::to_string(chunk) + geo;
     k_transform_ = rt.kernel("transform", "transform_nodes", geo);

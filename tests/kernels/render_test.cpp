@@ -278,3 +278,15 @@ TEST(RenderKernel, EverythingCulledGivesBackground) {
   EXPECT_EQ(r.stats.faces_culled, r.stats.faces_total);
   for (float v : r.image.rgba) ASSERT_EQ(v, 0.0f);
 }
+
+TEST(RenderKernel, OversizedTilesAreRefusedNotCrashed) {
+  SceneData d = make_data({box_block(5, 5, 5, -1, 1, -1, 1, -1, 1)});
+  json j = base_scene(64, 64);
+  j["render"]["tile"] = 64;
+  try {
+    render_scene(runtime(), parse_scene(j, ""), d);
+    ADD_FAILURE() << "a 64x64 tile must be refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("render.tile"), std::string::npos) << e.what();
+  }
+}
