@@ -8,6 +8,8 @@
 #include <limits>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "host/grid_setup.h"
 #include "host/view_sort.h"
 #include "kernels/shared/frame.h"
@@ -299,6 +301,14 @@ class RendererImpl : public RendererBase {
     d_walls_ = DeviceBuffer<cl_float>(rt, wall_colors, "wall colours", CL_MEM_READ_ONLY);
     const size_t pixels = size_t(W_) * size_t(H_);
     rt.check_alloc(uint64_t(pixels) * 16, "image");
+    // RGBA, Z and N on the device and their copies on the host: on a CPU
+    // device both live in the same memory.
+    const uint64_t image_bytes = uint64_t(pixels) * 24;
+    const uint64_t phys = uint64_t(sysconf(_SC_PHYS_PAGES)) * uint64_t(sysconf(_SC_PAGE_SIZE));
+    if (image_bytes > rt.info().global_mem || (rt.info().is_cpu && 2 * image_bytes > phys * 3 / 4))
+      throw DeviceError("too little memory for a " + std::to_string(W_) + "x" + std::to_string(H_) + " image: it needs " +
+                        std::to_string(image_bytes >> 20) + " MiB on " + rt.info().name +
+                        (rt.info().is_cpu ? " and as much again on the host" : "") + ", more than the machine offers");
     d_rgba_ = DeviceBuffer<float>(rt, pixels * 4, "image");
     d_z_ = DeviceBuffer<float>(rt, pixels, "Z channel");
     d_n_ = DeviceBuffer<float>(rt, pixels, "N channel");
