@@ -222,9 +222,29 @@ class RendererImpl : public RendererBase {
     fr_.persp_w = float(wp);
     fr_.persp_h = float(hp);
 
-    // Nodes relative to the data centre (double on the host, then Real):
-    // keeps float precision for grids far from the origin (SPEC 7).
-    const double centre[3] = {(box[0] + box[3]) / 2, (box[1] + box[4]) / 2, (box[2] + box[5]) / 2};
+    // Blocks whose bounds miss the view are skipped before any face work.
+    for (size_t b = 0; b < grid_.blocks.size(); ++b) {
+      if (!cam_.perspective && block_outside_view(grid_.blocks[b], ww, hh)) {
+        stats_.skipped.push_back("block " + std::to_string(b) + ": outside the view, no face work");
+        continue;
+      }
+      visible_blocks_.push_back(b);
+    }
+
+    // Nodes relative to the centre of the visible blocks' live nodes (double
+    // on the host, then Real): keeps float precision for grids far from the
+    // origin (SPEC 7) and for blocks far from the ones in view.
+    std::array<double, 6> vbox = box;
+    if (!visible_blocks_.empty() && visible_blocks_.size() < grid_.blocks.size()) {
+      StructuredGrid visible;
+      for (size_t b : visible_blocks_) visible.blocks.push_back(grid_.blocks[b]);
+      try {
+        vbox = live_bounds(visible);
+      } catch (const InputError&) {
+        vbox = box;  // the visible blocks are all blanked
+      }
+    }
+    const double centre[3] = {(vbox[0] + vbox[3]) / 2, (vbox[1] + vbox[4]) / 2, (vbox[2] + vbox[5]) / 2};
     std::vector<Real> nodes_in;
     nodes_in.reserve(size_t(dg_.node_count) * 4);
     for (size_t b = 0; b < grid_.blocks.size(); ++b) {
@@ -249,14 +269,6 @@ class RendererImpl : public RendererBase {
                                 Real(H_ / 2.0)};
     t_center_ = cam_.perspective ? 0.0 : -cw0;
 
-    // Blocks whose bounds miss the view are skipped before any face work.
-    for (size_t b = 0; b < grid_.blocks.size(); ++b) {
-      if (!cam_.perspective && block_outside_view(grid_.blocks[b], ww, hh)) {
-        stats_.skipped.push_back("block " + std::to_string(b) + ": outside the view, no face work");
-        continue;
-      }
-      visible_blocks_.push_back(b);
-    }
 
     const std::string geo = std::string(cam_.perspective ? " -DGL_PERSPECTIVE" : "") + (dbl ? " -DGL_DOUBLE" : "");
     const size_t L = size_t(tile_) * size_t(tile_);

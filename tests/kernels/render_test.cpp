@@ -290,3 +290,24 @@ TEST(RenderKernel, OversizedTilesAreRefusedNotCrashed) {
     EXPECT_NE(std::string(e.what()).find("render.tile"), std::string::npos) << e.what();
   }
 }
+
+TEST(RenderKernel, BlocksOutsideTheViewAreSkippedBeforeFaceWork) {
+  SceneData both = make_data({box_block(6, 6, 6, -1, 1, -1, 1, -1, 1, 0.03), box_block(5, 5, 5, 40, 42, 40, 42, -1, 1)});
+  SceneData first = make_data({box_block(6, 6, 6, -1, 1, -1, 1, -1, 1, 0.03)});
+  json j = base_scene(32, 32);
+  j["camera"] = {{"position", {0.5, 0.5, 5}}, {"focal_point", {0, 0, 0}}, {"view_up", {0, 1, 0}}, {"parallel_scale", 1.4}};
+  // The same range and unit distance for both datasets (their "auto" values
+  // differ: the far block widens the bounding box).
+  j["transfer_function"]["range"] = {0.0, 1.0};
+  j["transfer_function"]["unit_distance"] = 0.05;
+  RenderResult r = render_scene(runtime(), parse_scene(j, ""), both);
+  bool skipped = false;
+  for (auto& s : r.stats.skipped) skipped = skipped || s.find("block 1: outside the view") != std::string::npos;
+  EXPECT_TRUE(skipped);
+  EXPECT_EQ(r.stats.faces_in_image + r.stats.faces_culled, r.stats.faces_total);
+  RenderResult one = render_scene(runtime(), parse_scene(j, ""), first);
+  // Positions are relative to the visible blocks' centre, so the far block
+  // costs no float precision either.
+  EXPECT_EQ(std::memcmp(r.image.rgba.data(), one.image.rgba.data(), r.image.rgba.size() * sizeof(float)), 0);
+  EXPECT_GT(test::mean_alpha(one.image), 0.05);
+}
