@@ -36,13 +36,6 @@ GL_INLINE int tf_interval(__constant const float* pts, const int n, const int st
   return i;
 }
 
-/* Weight of point i+1 inside interval i (0 at and beyond the ends). */
-GL_INLINE float tf_weight(__constant const float* pts, const int n, const int stride, const int i, const float u) {
-  if (i < 0 || i + 1 >= n) return 0.0f;
-  const float u0 = pts[i * stride], u1 = pts[(i + 1) * stride];
-  return (u - u0) / (u1 - u0);
-}
-
 #ifndef GL_DOUBLE
 /* Inlined float log and exp (PoCL's are out-of-line calls that dominated the
    compositing loop): range reduction plus polynomials, accurate to a few ulp,
@@ -79,36 +72,15 @@ GL_INLINE float gl_one_minus_exp_neg(float x) {
 #define GL_ALPHA(x) (-expm1(-(x)))
 #endif
 
-GL_INLINE void tf_eval(__constant const float* color, __constant const float* opacity, const GlFrame fr,
-                    const real s, real* rho, real* c) {
-#ifdef GL_EXPERIMENT_FLAT_TF
-  *rho = s; c[0] = s; c[1] = s; c[2] = s; return;
-#endif
-  if (!isfinite(s)) { /* non-finite scalars are transparent */
-    *rho = 0;
-    c[0] = c[1] = c[2] = 0;
-    return;
-  }
-  float u = (float)((s - (real)fr.range0) * (real)fr.inv_range);
-  u = fr.inv_range == 0 ? 0.0f : clamp(u, 0.0f, 1.0f);
-  const int io = tf_interval(opacity, fr.n_opacity, 2, u);
-  const int jo = max(io, 0), ko = min(io + 1, fr.n_opacity - 1);
-  const float fo = tf_weight(opacity, fr.n_opacity, 2, io, u);
-  const float a = opacity[2 * jo + 1] + fo * (opacity[2 * ko + 1] - opacity[2 * jo + 1]);
-  *rho = -GL_LOG((real)1 - (real)fmin(a, 1.0f - 1e-6f)) * (real)fr.inv_unit_distance;
-  const int ic = tf_interval(color, fr.n_color, 4, u);
-  const int jc = max(ic, 0), kc = min(ic + 1, fr.n_color - 1);
-  const float fc = tf_weight(color, fr.n_color, 4, ic, u);
-  for (int ch = 1; ch <= 3; ++ch) c[ch - 1] = color[4 * jc + ch] + fc * (color[4 * kc + ch] - color[4 * jc + ch]);
-}
-
-
 /* Averaged model lookup through the merged knot table: between two knots
    opacity and colour are both linear; a uniform index over u finds the
    interval in one step (the host sizes it so). Branch-free, so the loop that
    calls it over a chunk of hits vectorizes. */
 GL_INLINE void tf_fast(__global const float* knots, __global const int* grid, const GlFrame fr, const real s, real* rho,
                     real* r, real* g, real* b) {
+#ifdef GL_EXPERIMENT_FLAT_TF
+  *rho = s; *r = s; *g = s; *b = s; return;
+#endif
   const int finite = fabs(s) <= (real)REAL_MAX; /* false for NaN and Inf */
   float u = (float)((s - (real)fr.range0) * (real)fr.inv_range);
   u = (fr.inv_range == 0 || !finite) ? 0.0f : clamp(u, 0.0f, 1.0f);
