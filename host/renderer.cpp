@@ -49,37 +49,41 @@ void mark_walls(const Scene& scene, const StructuredGrid& grid, const std::vecto
       throw InputError(key + ".block: block " + std::to_string(ws.block) + " does not exist (the data has " +
                        std::to_string(grid.blocks.size()) + " blocks)");
     const GlBlock& b = blocks[size_t(ws.block)];
-    const int ni = b.ni, nj = b.nj, nk = b.nk;
-    const uint64_t n_i = uint64_t(ni) * (nj - 1) * (nk - 1), n_j = uint64_t(ni - 1) * nj * (nk - 1);
-    const char axis = ws.surface[0];
-    const bool max_side = ws.surface.substr(1) == "max";
-    auto in_range = [&](int i, int j, int k) {
-      return (!ws.has_i || (i >= ws.i[0] && i <= ws.i[1])) && (!ws.has_j || (j >= ws.j[0] && j <= ws.j[1])) &&
-             (!ws.has_k || (k >= ws.k[0] && k <= ws.k[1]));
-    };
-    auto mark = [&](uint64_t slot, bool inside) {
-      GlFace& f = faces[size_t(b.face_offset + slot)];
-      if (inside && GL_KIND(f.kind) == GL_FACE_EXTERNAL) f.kind = GL_FACE_WALL | gl_i32(w << 4);
-    };
-    if (axis == 'i') {
-      const int i = max_side ? ni - 1 : 0;
-      for (int k = 0; k + 1 < nk; ++k)
-        for (int j = 0; j + 1 < nj; ++j)
-          mark(uint64_t(i) + uint64_t(ni) * (j + uint64_t(nj - 1) * k),
-               in_range(i, j, k) && in_range(i, j + 1, k + 1));
-    } else if (axis == 'j') {
-      const int j = max_side ? nj - 1 : 0;
-      for (int k = 0; k + 1 < nk; ++k)
-        for (int i = 0; i + 1 < ni; ++i)
-          mark(n_i + uint64_t(i) + uint64_t(ni - 1) * (j + uint64_t(nj) * k),
-               in_range(i, j, k) && in_range(i + 1, j, k + 1));
-    } else {
-      const int k = max_side ? nk - 1 : 0;
-      for (int j = 0; j + 1 < nj; ++j)
-        for (int i = 0; i + 1 < ni; ++i)
-          mark(n_i + n_j + uint64_t(i) + uint64_t(ni - 1) * (j + uint64_t(nj - 1) * k),
-               in_range(i, j, k) && in_range(i + 1, j + 1, k));
+    // The surface is one plane of the family of faces normal to its axis:
+    // faces of family a sit in an index box with dims[a] slots along a and
+    // dims - 1 along the other two, after the families before it.
+    const int dims[3] = {b.ni, b.nj, b.nk};
+    const int a = ws.surface[0] - 'i';
+    int e[3] = {b.ni - 1, b.nj - 1, b.nk - 1};
+    e[a] = dims[a];
+    uint64_t family_offset = 0;
+    for (int f = 0; f < a; ++f) {
+      int ef[3] = {b.ni - 1, b.nj - 1, b.nk - 1};
+      ef[f] = dims[f];
+      family_offset += uint64_t(ef[0]) * uint64_t(ef[1]) * uint64_t(ef[2]);
     }
+    const int p = a == 0 ? 1 : 0, q = a == 2 ? 1 : 2;  // the in-plane axes
+    const bool has[3] = {ws.has_i, ws.has_j, ws.has_k};
+    const std::array<int, 2>* range[3] = {&ws.i, &ws.j, &ws.k};
+    auto in_range = [&](const int* n) {
+      for (int c = 0; c < 3; ++c)
+        if (has[c] && (n[c] < (*range[c])[0] || n[c] > (*range[c])[1])) return false;
+      return true;
+    };
+    int idx[3];
+    idx[a] = ws.surface.substr(1) == "max" ? dims[a] - 1 : 0;
+    for (idx[q] = 0; idx[q] < e[q]; ++idx[q])
+      for (idx[p] = 0; idx[p] < e[p]; ++idx[p]) {
+        int far[3] = {idx[0], idx[1], idx[2]};
+        far[p] += 1;
+        far[q] += 1;
+        const uint64_t slot = family_offset + uint64_t(idx[0]) + uint64_t(e[0]) * (uint64_t(idx[1]) + uint64_t(e[1]) * idx[2]);
+        GlFace& f = faces[size_t(b.face_offset + slot)];
+        // A face is a wall when all its nodes lie inside the ranges: its
+        // lowest and highest corners bound them.
+        if (in_range(idx) && in_range(far) && GL_KIND(f.kind) == GL_FACE_EXTERNAL)
+          f.kind = GL_FACE_WALL | gl_i32(w << 4);
+      }
   }
 }
 
@@ -594,33 +598,14 @@ class RendererImpl : public RendererBase {
       d_scratch_ = DeviceBuffer<uint8_t>(rt, size_t(scratch_bytes), "intersection lists");
     const char* kn = "render_tiles";
     cl::Kernel& rk = kernel ? *kernel : k_render_;
+    // Two-phase buffers only for the counting and storing variants.
     const bool counting = kernel == &k_render_count_ || kernel == &k_render_store_;
-    set_arg(rk, 0, dg_.faces, kn);
-    set_arg(rk, 1, d_nodes_, kn);
-    set_arg(rk, 2, fr_, kn);
-    set_arg(rk, 3, Real(t_center_), kn);
-    set_arg(rk, 4, Real(pix_), kn);
-    set_arg(rk, 5, tasks, kn);
-    set_arg(rk, 8, d_next_, kn);
-    set_arg(rk, 9, d_counts_, kn);
-    set_arg(rk, 10, d_offsets_, kn);
-    set_arg(rk, 11, d_refs_, kn);
-    set_arg(rk, 12, d_tfc_, kn);
-    set_arg(rk, 13, d_tfo_, kn);
-    set_arg(rk, 14, d_walls_, kn);
-    set_arg(rk, 15, d_scratch_.buffer(), kn);
-    set_arg(rk, 16, d_rgba_, kn);
-    set_arg(rk, 17, d_z_, kn);
-    set_arg(rk, 18, d_n_, kn);
-    set_arg(rk, 19, d_need_, kn);
-    set_arg(rk, 20, d_tile_stats_, kn);
-    set_arg(rk, 21, d_work_, kn);
-    set_arg(rk, 22, counting ? d_sample_counts_ : d_dummy_, kn);
-    set_arg(rk, 23, counting ? d_sample_offsets_ : d_dummy_, kn);
-    if (kernel == &k_render_store_) set_arg(rk, 24, d_store_.buffer(), kn);
-    else set_arg(rk, 24, d_dummy_.buffer(), kn);
-    set_arg(rk, 25, d_knots_, kn);
-    set_arg(rk, 26, d_knot_grid_, kn);
+    const cl::Buffer& store = kernel == &k_render_store_ ? d_store_.buffer() : d_dummy_.buffer();
+    // Arguments 6 and 7 (the batch's task range) are set per batch below.
+    set_args(rk, kn, dg_.faces, d_nodes_, fr_, Real(t_center_), Real(pix_), tasks, cl_uint(0), cl_uint(0), d_next_,
+             d_counts_, d_offsets_, d_refs_, d_tfc_, d_tfo_, d_walls_, d_scratch_.buffer(), d_rgba_, d_z_, d_n_,
+             d_need_, d_tile_stats_, d_work_, counting ? d_sample_counts_ : d_dummy_,
+             counting ? d_sample_offsets_ : d_dummy_, store, d_knots_, d_knot_grid_);
     // Batches only to report progress; scheduling inside a batch is dynamic.
     const size_t batches = progress && n_tasks > 256 ? 20 : 1;
     for (size_t bi = 0; bi < batches; ++bi) {

@@ -212,33 +212,26 @@ GL_INLINE void segment_exact(__constant const float* tf_color, __constant const 
       const real tau = l * mean_neg_log(g0, g1) * inv_ud;
       const real Tp = GL_EXP(-tau);
       const int m = (int)clamp(ceil(tau / (real)0.5), (real)1, (real)64);
-      real piece[3] = {0, 0, 0};
-      if (tau <= (real)0.05) {
-        /* thin: int c rho T directly */
-        for (int sub = 0; sub < m; ++sub)
-          for (int i = 0; i < q; ++i) {
-            real x, w;
-            gl_nodes(q, i, &x, &w);
-            const real f = ((real)sub + x) / (real)m;
-            const real g = g0 + (g1 - g0) * f;
-            const real rho = -GL_LOG(g) * inv_ud;
-            const real Tx = GL_EXP(-l * f * mean_neg_log(g0, g) * inv_ud);
-            const real wt = w * l / (real)m * rho * Tx;
+      /* thin pieces: int c rho T directly; thicker ones by parts,
+         c0 - c1 T(l) + (c1 - c0)/l int T (no cancellation either way) */
+      const int thin = tau <= (real)0.05;
+      real piece[3] = {0, 0, 0}, iT = 0;
+      for (int sub = 0; sub < m; ++sub)
+        for (int i = 0; i < q; ++i) {
+          real x, w;
+          gl_nodes(q, i, &x, &w);
+          const real f = ((real)sub + x) / (real)m;
+          const real g = g0 + (g1 - g0) * f;
+          const real Tx = GL_EXP(-l * f * mean_neg_log(g0, g) * inv_ud);
+          if (thin) {
+            const real wt = w * l / (real)m * (-GL_LOG(g) * inv_ud) * Tx;
             for (int ch = 0; ch < 3; ++ch) piece[ch] += wt * (c0[ch] + (c1[ch] - c0[ch]) * f);
+          } else {
+            iT += w / (real)m * Tx;
           }
-      } else {
-        /* by parts: c0 - c1 T(l) + (c1 - c0)/l int T */
-        real iT = 0;
-        for (int sub = 0; sub < m; ++sub)
-          for (int i = 0; i < q; ++i) {
-            real x, w;
-            gl_nodes(q, i, &x, &w);
-            const real f = ((real)sub + x) / (real)m;
-            const real g = g0 + (g1 - g0) * f;
-            iT += w / (real)m * GL_EXP(-l * f * mean_neg_log(g0, g) * inv_ud);
-          }
+        }
+      if (!thin)
         for (int ch = 0; ch < 3; ++ch) piece[ch] = c0[ch] - c1[ch] * Tp + (c1[ch] - c0[ch]) * iT;
-      }
       for (int ch = 0; ch < 3; ++ch) col[ch] += T * piece[ch];
       T *= Tp;
     }

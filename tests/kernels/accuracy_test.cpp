@@ -35,11 +35,10 @@ TEST(ExactModel, MatchesReferenceOnAnchorsAt64) {
       SCOPED_TRACE(std::string(name) + " " + precision);
       Scene s = anchor(name, 64, {"render.optical_model=exact", std::string("render.precision=") + precision});
       SceneData d = load_scene_data(s);
-      Image k = render_scene(runtime(), s, d).image;
-      Image r = reference::render_reference(s, d.grid, d.scalar);
+      const test::VersusReference v = test::versus_reference(s, d);
+      const Image &k = v.kernel, &r = v.reference;
       EXPECT_GT(mean_alpha(r), 0.05);
-      EXPECT_LE(rmse(k, r), 1e-5);
-      EXPECT_LE(max_abs(k, r), 1e-3);
+      test::expect_reference_tolerance(v);
       // The models differ enough for the comparison to mean something.
       Scene sa = s;
       sa.render.optical_model = "averaged";
@@ -57,11 +56,9 @@ TEST(ExactModel, SteepTransferFunctionMatchesReference) {
                    {"render.optical_model=exact", "render.precision=double", "render.termination=1",
                     "transfer_function.opacity=[[0,0],[0.4,0.05],[0.4,0.6],[0.8,1.0],[1,1.0]]"});
   SceneData d = load_scene_data(s);
-  Image k = render_scene(runtime(), s, d).image;
-  Image r = reference::render_reference(s, d.grid, d.scalar);
-  EXPECT_GT(mean_alpha(r), 0.05);
-  EXPECT_LE(rmse(k, r), 1e-5);
-  EXPECT_LE(max_abs(k, r), 1e-3);
+  const test::VersusReference v = test::versus_reference(s, d);
+  EXPECT_GT(mean_alpha(v.reference), 0.05);
+  test::expect_reference_tolerance(v);
 }
 
 TEST(ExactModel, DoublingTheQuadratureChangesNoChannelBeyond1e4) {

@@ -74,16 +74,11 @@ struct Cmp {
 
 Cmp compare_reference(const Scene& s, const SceneData& d, Image* kernel_image = nullptr,
                       reference::ReferenceStats* rs = nullptr) {
-  Image k = render_scene(runtime(), s, d).image;
-  Image r = reference::render_reference(s, d.grid, d.scalar, rs);
+  const test::VersusReference v = test::versus_reference(s, d, rs);
+  const Image &k = v.kernel, &r = v.reference;
   Cmp c;
-  double sum = 0;
-  for (size_t i = 0; i < k.rgba.size(); ++i) {
-    const double e = double(k.rgba[i]) - double(r.rgba[i]);
-    sum += e * e;
-    c.max_abs = std::max(c.max_abs, std::fabs(e));
-  }
-  c.rmse = std::sqrt(sum / double(k.rgba.size()));
+  c.rmse = v.rmse;
+  c.max_abs = v.max_abs;
   for (size_t p = 0; p < k.n.size(); ++p) c.n_equal = c.n_equal && k.n[p] == r.n[p];
   EXPECT_TRUE(all_finite(k));
   if (kernel_image) *kernel_image = k;

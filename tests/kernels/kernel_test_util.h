@@ -4,8 +4,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include <gtest/gtest.h>
+
 #include "host/cl_runtime.h"
+#include "host/renderer.h"
 #include "io/image_io.h"
+#include "reference/reference_renderer.h"
 
 namespace gridlight::test {
 
@@ -32,6 +36,29 @@ inline double mean_alpha(const Image& a) {
   double s = 0;
   for (size_t p = 3; p < a.rgba.size(); p += 4) s += a.rgba[p];
   return s / double(std::max<size_t>(1, a.rgba.size() / 4));
+}
+
+// One scene through the kernels and through the host reference.
+struct VersusReference {
+  Image kernel, reference;
+  double rmse = 0, max_abs = 0;
+};
+
+inline VersusReference versus_reference(const Scene& s, const SceneData& d,
+                                        reference::ReferenceStats* stats = nullptr) {
+  VersusReference v;
+  v.kernel = render_scene(runtime(), s, d).image;
+  v.reference = reference::render_reference(s, d.grid, d.scalar, stats);
+  v.rmse = image_rmse(v.kernel, v.reference);
+  v.max_abs = image_max_abs(v.kernel, v.reference);
+  return v;
+}
+
+// The float tolerance of the kernels against the reference: RMSE <= 1e-5 and
+// max abs <= 1e-3 per channel.
+inline void expect_reference_tolerance(const VersusReference& v) {
+  EXPECT_LE(v.rmse, 1e-5);
+  EXPECT_LE(v.max_abs, 1e-3);
 }
 
 }  // namespace gridlight::test

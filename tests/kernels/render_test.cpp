@@ -21,23 +21,6 @@ namespace {
 
 using test::runtime;
 
-struct Diff {
-  double rmse = 0, max_abs = 0;
-};
-
-Diff compare(const Image& a, const Image& b) {
-  Diff d;
-  EXPECT_EQ(a.rgba.size(), b.rgba.size());
-  double sum = 0;
-  for (size_t i = 0; i < a.rgba.size() && i < b.rgba.size(); ++i) {
-    const double e = double(a.rgba[i]) - double(b.rgba[i]);
-    sum += e * e;
-    d.max_abs = std::max(d.max_abs, std::fabs(e));
-  }
-  d.rmse = std::sqrt(sum / double(std::max<size_t>(1, a.rgba.size())));
-  return d;
-}
-
 // A box grid of ni x nj x nk nodes spanning [x0,x1]x[y0,y1]x[z0,z1], scalar f(x,y,z).
 StructuredBlock box_block(int ni, int nj, int nk, double x0, double x1, double y0, double y1, double z0, double z1,
                           double warp = 0) {
@@ -85,16 +68,12 @@ Image render_kernel(const Scene& s, const SceneData& d) { return render_scene(ru
 
 void expect_matches_reference(const json& j, const SceneData& d, double rmse_max = 1e-5, double abs_max = 1e-3) {
   Scene s = parse_scene(j, "");
-  Image k = render_kernel(s, d);
   reference::ReferenceStats rs;
-  Image r = reference::render_reference(s, d.grid, d.scalar, &rs);
-  Diff diff = compare(k, r);
-  double mean_alpha = 0;
-  for (size_t p = 0; p < r.rgba.size(); p += 4) mean_alpha += r.rgba[p + 3];
-  mean_alpha /= double(r.rgba.size() / 4);
-  EXPECT_GT(mean_alpha, 0.01) << "the test scene must show something";
-  EXPECT_LE(diff.rmse, rmse_max);
-  EXPECT_LE(diff.max_abs, abs_max);
+  const test::VersusReference v = test::versus_reference(s, d, &rs);
+  const Image &k = v.kernel, &r = v.reference;
+  EXPECT_GT(test::mean_alpha(r), 0.01) << "the test scene must show something";
+  EXPECT_LE(v.rmse, rmse_max);
+  EXPECT_LE(v.max_abs, abs_max);
   EXPECT_EQ(rs.odd_samples, 0u) << "every ray crosses closed surfaces an even number of times";
   // N and Z agree too.
   for (size_t p = 0; p < r.n.size(); ++p) {
@@ -154,15 +133,11 @@ TEST(RenderKernel, AnchorScenesAt64) {
     SCOPED_TRACE(name);
     Scene s = load_scene(test::shared_path(std::string("scenes/") + name), {"image.width=64", "image.height=64"});
     SceneData d = load_scene_data(s);
-    Image k = render_kernel(s, d);
-    Image r = reference::render_reference(s, d.grid, d.scalar);
-    Diff diff = compare(k, r);
-    EXPECT_LE(diff.rmse, 1e-5);
-    EXPECT_LE(diff.max_abs, 1e-3);
-    double mean_alpha = 0;
-    for (size_t p = 0; p < r.rgba.size(); p += 4) mean_alpha += r.rgba[p + 3];
-    EXPECT_GT(mean_alpha / double(r.rgba.size() / 4), 0.05);
-    for (size_t p = 0; p < r.n.size(); ++p) ASSERT_EQ(k.n[p], r.n[p]) << "crossings at pixel " << p;
+    const test::VersusReference v = test::versus_reference(s, d);
+    test::expect_reference_tolerance(v);
+    EXPECT_GT(test::mean_alpha(v.reference), 0.05);
+    for (size_t p = 0; p < v.reference.n.size(); ++p)
+      ASSERT_EQ(v.kernel.n[p], v.reference.n[p]) << "crossings at pixel " << p;
   }
 }
 
@@ -237,7 +212,7 @@ TEST(RenderKernel, IblankVoidIsEmpty) {
   EXPECT_EQ(k.rgba[4 * centre + 3], 0.0f) << "looking down the void";
   EXPECT_GT(k.rgba[4 * (size_t(16) * 32 + 3) + 3], 0.0f) << "live cells beside it";
   Image r = reference::render_reference(s, d.grid, d.scalar);
-  EXPECT_LE(compare(k, r).max_abs, 1e-3);
+  EXPECT_LE(test::image_max_abs(k, r), 1e-3);
 }
 
 TEST(RenderKernel, WallsAreOpaque) {
@@ -247,12 +222,10 @@ TEST(RenderKernel, WallsAreOpaque) {
   j["walls"] = json::array({{{"block", 0}, {"surface", "kmin"}, {"color", {0.9, 0.5, 0.2}}}});
   j["render"]["termination"] = 1;  // no early stop in front of the wall
   Scene s = parse_scene(j, "");
-  Image k = render_kernel(s, d);
+  const test::VersusReference v = test::versus_reference(s, d);
+  const Image& k = v.kernel;
   EXPECT_EQ(k.rgba[4 * (size_t(16) * 32 + 16) + 3], 1.0f);
-  Image r = reference::render_reference(s, d.grid, d.scalar);
-  Diff diff = compare(k, r);
-  EXPECT_LE(diff.rmse, 1e-5);
-  EXPECT_LE(diff.max_abs, 1e-3);
+  test::expect_reference_tolerance(v);
 }
 
 TEST(RenderKernel, PerspectiveCameraInsideTheGrid) {
@@ -261,12 +234,10 @@ TEST(RenderKernel, PerspectiveCameraInsideTheGrid) {
   j["camera"] = {{"projection", "perspective"}, {"position", {0.1, 0.2, 0.3}}, {"focal_point", {0.1, 0.2, -1}},
                  {"view_up", {0, 1, 0}}, {"view_angle", 60}};
   Scene s = parse_scene(j, "");
-  Image k = render_kernel(s, d);
+  const test::VersusReference v = test::versus_reference(s, d);
+  const Image& k = v.kernel;
   for (size_t p = 0; p < k.rgba.size() / 4; ++p) ASSERT_GT(k.rgba[4 * p + 3], 0.0f) << "pixel " << p << " sees nothing";
-  Image r = reference::render_reference(s, d.grid, d.scalar);
-  Diff diff = compare(k, r);
-  EXPECT_LE(diff.rmse, 1e-5);
-  EXPECT_LE(diff.max_abs, 1e-3);
+  test::expect_reference_tolerance(v);
 }
 
 TEST(RenderKernel, EverythingCulledGivesBackground) {
@@ -310,4 +281,24 @@ TEST(RenderKernel, BlocksOutsideTheViewAreSkippedBeforeFaceWork) {
   // costs no float precision either.
   EXPECT_EQ(std::memcmp(r.image.rgba.data(), one.image.rgba.data(), r.image.rgba.size() * sizeof(float)), 0);
   EXPECT_GT(test::mean_alpha(one.image), 0.05);
+}
+
+TEST(RenderKernel, WallsOnEverySurfaceWithIndexRangesMatchTheReference) {
+  SceneData d = make_data({box_block(7, 6, 5, -1, 1, -1, 1, -1, 1, 0.04)});
+  for (const char* surface : {"imin", "imax", "jmin", "jmax", "kmin", "kmax"}) {
+    SCOPED_TRACE(surface);
+    json j = base_scene(32, 32);
+    j["camera"] = {{"position", {2.5, 2.0, 4.0}}, {"focal_point", {0, 0, 0}}, {"view_up", {0, 1, 0}},
+                   {"parallel_scale", 1.6}};
+    j["walls"] = json::array({{{"block", 0}, {"surface", surface}, {"i", {1, 4}}, {"k", {0, 3}},
+                               {"color", {0.9, 0.5, 0.2}}},
+                              {{"block", 0}, {"surface", surface}, {"j", {2, 5}}, {"color", {0.2, 0.6, 0.9}}}});
+    j["render"]["termination"] = 1;
+    Scene s = parse_scene(j, "");
+    const test::VersusReference v = test::versus_reference(s, d);
+    test::expect_reference_tolerance(v);
+    bool opaque = false;
+    for (size_t p = 3; p < v.kernel.rgba.size(); p += 4) opaque = opaque || v.kernel.rgba[p] == 1.0f;
+    EXPECT_TRUE(opaque) << "some pixel must see a wall";
+  }
 }
