@@ -76,11 +76,31 @@ target_compile_definitions(gridlight_internal INTERFACE CL_HPP_TARGET_OPENCL_VER
                            CL_HPP_MINIMUM_OPENCL_VERSION=120)
 target_link_libraries(gridlight_internal INTERFACE libgridlight nlohmann_json::nlohmann_json)
 
-# The command-line tool: one file per command, on the public API only.
+# The server (gridlight serve) on top of the library: Boost.Beast (header-only,
+# Debian's libboost-dev) for HTTP and WebSocket, and the page's files from
+# server/web embedded at build time.
+find_package(Boost 1.74 REQUIRED)
+file(GLOB GRIDLIGHT_WEB_ASSETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/server/web/*)
+string(REPLACE ";" "|" GRIDLIGHT_WEB_ASSET_LIST "${GRIDLIGHT_WEB_ASSETS}")
+set(GRIDLIGHT_ASSETS_CPP ${CMAKE_BINARY_DIR}/generated/web_assets.cpp)
+add_custom_command(
+  OUTPUT ${GRIDLIGHT_ASSETS_CPP}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
+  COMMAND ${CMAKE_COMMAND} -DOUT=${GRIDLIGHT_ASSETS_CPP} -DROOT=${CMAKE_SOURCE_DIR}/server/web
+          -DFILES=${GRIDLIGHT_WEB_ASSET_LIST} -P ${CMAKE_SOURCE_DIR}/tools/embed_assets.cmake
+  DEPENDS ${GRIDLIGHT_WEB_ASSETS} ${CMAKE_SOURCE_DIR}/tools/embed_assets.cmake
+  COMMENT "Embedding the page (server/web)")
+file(GLOB GRIDLIGHT_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/server/*.cpp)
+add_library(gridlight_server STATIC ${GRIDLIGHT_SERVER_SOURCES} ${GRIDLIGHT_ASSETS_CPP})
+target_include_directories(gridlight_server PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(gridlight_server PUBLIC libgridlight nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
+
+# The command-line tool: one file per command, on the public API (and the
+# server's own header, server/server.h, for gridlight serve).
 file(GLOB GRIDLIGHT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 list(REMOVE_ITEM GRIDLIGHT_CLI_SOURCES ${CMAKE_SOURCE_DIR}/cli/main.cpp)
 add_library(gridlight_cli STATIC ${GRIDLIGHT_CLI_SOURCES})
-target_link_libraries(gridlight_cli PUBLIC libgridlight)
+target_link_libraries(gridlight_cli PUBLIC libgridlight gridlight_server)
 add_executable(gridlight cli/main.cpp)
 target_link_libraries(gridlight PRIVATE gridlight_cli)
 

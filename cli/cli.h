@@ -26,6 +26,7 @@ int info_command(const Args& args);
 int devices_command(const Args& args);
 int demo_command(const Args& args);
 int bench_command(const Args& args);
+int serve_command(const Args& args);
 
 bool has_help(const Args& args);
 // The value after flag args[i] (advancing i); UsageError when there is none.

@@ -31,6 +31,8 @@ const char* kMainHelp =
     "  devices                   list OpenCL devices\n"
     "  demo --write DIR          write the built-in demo dataset as Plot3D plus a scene\n"
     "  bench SCENE [--repeat N]  time frames, view changes and re-composites: medians, peak memory\n"
+    "  serve [SCENE]             serve the interactive page (rotate, edit the transfer function) to a\n"
+    "                            browser; prints the URL to open\n"
     "\n"
     "Run 'gridlight COMMAND --help' for a command's options. Manual: docs/README.md.\n"
     "Exit codes: 0 success, 1 bad input (file, scene key or value), 2 bad command line or\n"
@@ -56,6 +58,7 @@ int main(int argc, char** argv) {
     if (cmd == "devices") return devices_command(args);
     if (cmd == "demo") return demo_command(args);
     if (cmd == "bench") return bench_command(args);
+    if (cmd == "serve") return serve_command(args);
     if (cmd == "--version") {
       std::cout << "gridlight 0.1.0\n";
       return kOk;

@@ -20,10 +20,14 @@ namespace {
 
 // Face counts per block from the device's grid setup, or why not.
 void count_faces(const std::vector<const FaceSource*>& sources, const std::string& origin,
-                 const DeviceOptions& device_options, DatasetDescription* d) {
+                 const DeviceOptions* device_options, DatasetDescription* d) {
   lay_out_blocks(sources, origin);  // the same limits a render has
+  if (!device_options) {
+    d->faces_unavailable = "not counted";
+    return;
+  }
   try {
-    Device device(device_options);
+    Device device(*device_options);
     ClQueue q(device.runtime());
     const DeviceGrid dg = setup_grid(q, sources, {}, origin);
     for (size_t b = 0; b < d->blocks.size(); ++b) {
@@ -49,7 +53,7 @@ void grow_box(std::array<double, 6>& box, const std::vector<double>& x, const st
 
 // A VTK or CGNS file: its blocks, cells per type, faces, arrays and notes.
 DatasetDescription describe_mesh(MeshFile&& file, const std::string& path, const std::string& reader,
-                                 const DeviceOptions& device_options) {
+                                 const DeviceOptions* device_options) {
   DatasetDescription d;
   d.grid = path;
   d.grid_layout = file.layout.empty() ? reader : file.layout;
@@ -126,10 +130,8 @@ DatasetDescription describe_mesh(MeshFile&& file, const std::string& path, const
   return d;
 }
 
-}  // namespace
-
-DatasetDescription describe_data(const std::string& grid_path, const std::string& solution_path,
-                                 const std::string& format, const DeviceOptions& device_options) {
+DatasetDescription describe(const std::string& grid_path, const std::string& solution_path,
+                            const std::string& format, const DeviceOptions* device_options) {
   {
     DataSource entry;
     entry.grid = grid_path;
@@ -209,6 +211,18 @@ DatasetDescription describe_data(const std::string& grid_path, const std::string
     }
   }
   return d;
+}
+
+}  // namespace
+
+DatasetDescription describe_data(const std::string& grid_path, const std::string& solution_path,
+                                 const std::string& format, const DeviceOptions& device_options) {
+  return describe(grid_path, solution_path, format, &device_options);
+}
+
+DatasetDescription describe_data(const std::string& grid_path, const std::string& solution_path,
+                                 const std::string& format) {
+  return describe(grid_path, solution_path, format, nullptr);
 }
 
 std::string DatasetDescription::to_text() const {

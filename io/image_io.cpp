@@ -7,12 +7,14 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <new>
 #include <unistd.h>
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <png.h>
 
@@ -62,7 +64,29 @@ void png_error_handler(png_structp png, png_const_charp message) {
 
 void png_warning_handler(png_structp, png_const_charp) {}
 
-bool png_write_rows(FILE* fp, int width, int height, const unsigned char* rgb, PngError* err) {
+// PNG settings: zlib level 2 with the Sub/Up/Paeth filters chosen per row.
+// A 512 x 512 frame encodes in a few milliseconds at a ratio close to the
+// default level's (bench/results/serve-vm.md).
+constexpr int kPngZlibLevel = 2;
+
+struct PngSink {
+  std::vector<unsigned char>* bytes;
+  bool out_of_memory = false;
+};
+
+void png_append(png_structp png, png_bytep data, png_size_t length) {
+  auto* sink = static_cast<PngSink*>(png_get_io_ptr(png));
+  try {
+    sink->bytes->insert(sink->bytes->end(), data, data + length);
+  } catch (...) {
+    sink->out_of_memory = true;
+    png_error(png, "out of memory");
+  }
+}
+
+void png_flush_nothing(png_structp) {}
+
+bool png_encode_rows(PngSink* sink, int width, int height, const unsigned char* rgb, PngError* err) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, err, png_error_handler, png_warning_handler);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
@@ -74,14 +98,46 @@ bool png_write_rows(FILE* fp, int width, int height, const unsigned char* rgb, P
     png_destroy_write_struct(&png, &info);
     return false;
   }
-  png_init_io(png, fp);
+  png_set_write_fn(png, sink, png_append, png_flush_nothing);
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_compression_level(png, kPngZlibLevel);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB | PNG_FILTER_UP | PNG_FILTER_PAETH);
   png_write_info(png, info);
   for (int y = 0; y < height; ++y) png_write_row(png, rgb + size_t(y) * size_t(width) * 3);
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
   return true;
+}
+
+// OpenEXR output into memory.
+class MemoryOStream : public Imf::OStream {
+ public:
+  MemoryOStream() : Imf::OStream("memory") {}
+  void write(const char c[], int n) override {
+    if (pos_ + size_t(n) > bytes_.size()) bytes_.resize(pos_ + size_t(n));
+    std::memcpy(bytes_.data() + pos_, c, size_t(n));
+    pos_ += size_t(n);
+  }
+  uint64_t tellp() override { return pos_; }
+  void seekp(uint64_t pos) override { pos_ = size_t(pos); }
+  std::vector<unsigned char>& bytes() { return bytes_; }
+
+ private:
+  std::vector<unsigned char> bytes_;
+  size_t pos_ = 0;
+};
+
+void write_bytes(const std::string& path, const std::vector<unsigned char>& bytes, const char* what) {
+  write_file_atomically(path, [&](const std::string& tmp) {
+    FILE* fp = std::fopen(tmp.c_str(), "wb");
+    if (!fp) fail(path, std::string("cannot write: ") + std::strerror(errno));
+    bool ok = std::fwrite(bytes.data(), 1, bytes.size(), fp) == bytes.size();
+    ok = std::fflush(fp) == 0 && ok;
+    const int saved = errno;
+    ok = std::fclose(fp) == 0 && ok;
+    if (!ok) fail(path, std::string("cannot write ") + what + ": " + std::strerror(errno ? errno : saved));
+  });
 }
 
 struct PngRead {
@@ -139,35 +195,46 @@ bool png_read_rows(FILE* fp, PngRead* r) {
 
 // ---------------------------------------------------------------------------
 
+std::vector<unsigned char> encode_exr(const Image& im) {
+  check_image("OpenEXR", im);
+  const int w = im.width, h = im.height;
+  MemoryOStream stream;
+  try {
+    Imf::Header header(w, h);
+    Imf::FrameBuffer fb;
+    char* rgba = reinterpret_cast<char*>(const_cast<float*>(im.rgba.data()));
+    const char* names[4] = {"R", "G", "B", "A"};
+    for (int c = 0; c < 4; ++c) {
+      header.channels().insert(names[c], Imf::Channel(Imf::FLOAT));
+      fb.insert(names[c], Imf::Slice(Imf::FLOAT, rgba + c * sizeof(float), 4 * sizeof(float),
+                                     size_t(w) * 4 * sizeof(float)));
+    }
+    auto extra = [&](const char* name, const std::vector<float>& v) {
+      if (v.empty()) return;
+      header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+      fb.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(v.data())), sizeof(float),
+                                 size_t(w) * sizeof(float)));
+    };
+    extra("Z", im.z);
+    extra("N", im.n);
+    Imf::OutputFile file(stream, header);
+    file.setFrameBuffer(fb);
+    file.writePixels(h);
+  } catch (const std::exception& e) {
+    throw InputError(std::string("cannot encode OpenEXR: ") + e.what());
+  }
+  return std::move(stream.bytes());
+}
+
 void write_exr(const std::string& path, const Image& im) {
   check_image(path, im);
-  const int w = im.width, h = im.height;
-  write_file_atomically(path, [&](const std::string& tmp) {
-    try {
-      Imf::Header header(w, h);
-      Imf::FrameBuffer fb;
-      char* rgba = reinterpret_cast<char*>(const_cast<float*>(im.rgba.data()));
-      const char* names[4] = {"R", "G", "B", "A"};
-      for (int c = 0; c < 4; ++c) {
-        header.channels().insert(names[c], Imf::Channel(Imf::FLOAT));
-        fb.insert(names[c], Imf::Slice(Imf::FLOAT, rgba + c * sizeof(float), 4 * sizeof(float),
-                                       size_t(w) * 4 * sizeof(float)));
-      }
-      auto extra = [&](const char* name, const std::vector<float>& v) {
-        if (v.empty()) return;
-        header.channels().insert(name, Imf::Channel(Imf::FLOAT));
-        fb.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(v.data())), sizeof(float),
-                                   size_t(w) * sizeof(float)));
-      };
-      extra("Z", im.z);
-      extra("N", im.n);
-      Imf::OutputFile file(tmp.c_str(), header);
-      file.setFrameBuffer(fb);
-      file.writePixels(h);
-    } catch (const std::exception& e) {
-      fail(path, std::string("cannot write OpenEXR: ") + e.what());
-    }
-  });
+  std::vector<unsigned char> bytes;
+  try {
+    bytes = encode_exr(im);
+  } catch (const InputError& e) {
+    fail(path, e.what());
+  }
+  write_bytes(path, bytes, "OpenEXR");
 }
 
 Image read_exr(const std::string& path) {
@@ -223,24 +290,29 @@ std::vector<unsigned char> png_bytes_rgb(const Image& im, const std::array<doubl
   return out;
 }
 
-void write_png(const std::string& path, const Image& im, const std::array<double, 3>& background) {
+std::vector<unsigned char> encode_png(const Image& im, const std::array<double, 3>& background) {
+  if (im.width < 1 || im.height < 1) throw InputError("PNG: cannot encode: image is empty");
   const std::vector<unsigned char> rgb = png_bytes_rgb(im, background);
+  std::vector<unsigned char> bytes;
+  bytes.reserve(rgb.size() / 2);
+  PngSink sink{&bytes};
+  PngError err;
+  if (!png_encode_rows(&sink, im.width, im.height, rgb.data(), &err)) {
+    if (sink.out_of_memory) throw std::bad_alloc();
+    throw InputError(std::string("cannot encode PNG: ") + err.message);
+  }
+  return bytes;
+}
+
+void write_png(const std::string& path, const Image& im, const std::array<double, 3>& background) {
   if (im.width < 1 || im.height < 1) fail(path, "cannot write: image is empty");
-  write_file_atomically(path, [&](const std::string& tmp) {
-    FILE* fp = std::fopen(tmp.c_str(), "wb");
-    if (!fp) fail(path, std::string("cannot write: ") + std::strerror(errno));
-    PngError err;
-    bool ok = png_write_rows(fp, im.width, im.height, rgb.data(), &err);
-    if (ok && (std::fflush(fp) != 0 || std::ferror(fp))) {
-      ok = false;
-      std::snprintf(err.message, sizeof err.message, "%s", std::strerror(errno));
-    }
-    if (std::fclose(fp) != 0 && ok) {
-      ok = false;
-      std::snprintf(err.message, sizeof err.message, "%s", std::strerror(errno));
-    }
-    if (!ok) fail(path, std::string("cannot write PNG: ") + err.message);
-  });
+  std::vector<unsigned char> bytes;
+  try {
+    bytes = encode_png(im, background);
+  } catch (const InputError& e) {
+    fail(path, e.what());
+  }
+  write_bytes(path, bytes, "PNG");
 }
 
 std::vector<unsigned char> read_png_rgb(const std::string& path, int* width, int* height) {

@@ -49,5 +49,7 @@ struct DatasetDescription {
 // InputError naming the file.
 DatasetDescription describe_data(const std::string& grid, const std::string& solution, const std::string& format,
                                  const DeviceOptions& device);
+// The same without face counts (faces_unavailable says "not counted"): no device is opened.
+DatasetDescription describe_data(const std::string& grid, const std::string& solution, const std::string& format);
 
 }  // namespace gridlight

@@ -21,6 +21,10 @@ Image read_exr(const std::string& path);  // reads RGBA, and Z and N when presen
 // PNG value = C + T * background, clamped to [0,1], * 255, rounded half up.
 std::vector<unsigned char> png_bytes_rgb(const Image& image, const std::array<double, 3>& background);
 void write_png(const std::string& path, const Image& image, const std::array<double, 3>& background);
+// The bytes write_exr and write_png write, in memory (for the server). Throw
+// InputError on an empty or inconsistent image.
+std::vector<unsigned char> encode_exr(const Image& image);
+std::vector<unsigned char> encode_png(const Image& image, const std::array<double, 3>& background);
 // Reads an 8-bit RGB or RGBA PNG; returns rgb bytes row-major, top row first.
 std::vector<unsigned char> read_png_rgb(const std::string& path, int* width, int* height);
 
