@@ -89,7 +89,8 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -DOUT=${GRIDLIGHT_ASSETS_CPP} -DROOT=${CMAKE_SOURCE_DIR}/server/web
           -DFILES=${GRIDLIGHT_WEB_ASSET_LIST} -P ${CMAKE_SOURCE_DIR}/tools/embed_assets.cmake
   DEPENDS ${GRIDLIGHT_WEB_ASSETS} ${CMAKE_SOURCE_DIR}/tools/embed_assets.cmake
-  COMMENT "Embedding the page (server/web)")
+  COMMENT "Embedding the page (server/web)"
+  VERBATIM)
 file(GLOB GRIDLIGHT_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/server/*.cpp)
 add_library(gridlight_server STATIC ${GRIDLIGHT_SERVER_SOURCES} ${GRIDLIGHT_ASSETS_CPP})
 target_include_directories(gridlight_server PUBLIC ${CMAKE_SOURCE_DIR})

@@ -64,10 +64,10 @@ void png_error_handler(png_structp png, png_const_charp message) {
 
 void png_warning_handler(png_structp, png_const_charp) {}
 
-// PNG settings: zlib level 2 with the Sub/Up/Paeth filters chosen per row.
+// PNG settings: zlib level 1 and the Sub filter on every row.
 // A 512 x 512 frame encodes in a few milliseconds at a ratio close to the
 // default level's (bench/results/serve-vm.md).
-constexpr int kPngZlibLevel = 2;
+constexpr int kPngZlibLevel = 1;
 
 struct PngSink {
   std::vector<unsigned char>* bytes;
@@ -102,7 +102,7 @@ bool png_encode_rows(PngSink* sink, int width, int height, const unsigned char* 
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, kPngZlibLevel);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB | PNG_FILTER_UP | PNG_FILTER_PAETH);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_write_info(png, info);
   for (int y = 0; y < height; ++y) png_write_row(png, rgb + size_t(y) * size_t(width) * 3);
   png_write_end(png, info);

@@ -161,8 +161,27 @@ struct Exploration::State {
         cancel = false;
       }
       handle(job);
+      keep_lists_while_idle();
     }
     view.release();
+  }
+
+  // The two-phase first pass for the frame just shown, while nothing else is
+  // asked for: any new job (or a cancel) stops it.
+  void keep_lists_while_idle() {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      if (closed || !jobs.empty()) return;
+    }
+    try {
+      view.keep_lists([this](double) {
+        std::lock_guard<std::mutex> lock(m);
+        return !closed && !cancel && jobs.empty();
+      });
+    } catch (const Cancelled&) {
+    } catch (const std::exception& e) {
+      send_error("keep_lists", 0, e.what());
+    }
   }
 
   ProgressFn progress_for(int64_t id) {

@@ -1,6 +1,7 @@
 #include "server/scene_view.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -143,6 +144,8 @@ void SceneView::release() {
   setup_key_.clear();
   view_key_.clear();
   lists_kept_ = false;
+  can_keep_lists_ = false;
+  full_frames_at_view_ = 0;
 }
 
 json SceneView::page_json(const Scene& scene) const {
@@ -240,6 +243,8 @@ void SceneView::ensure(const Scene& s, std::unique_ptr<SceneData> loaded) {
     const json pj = page_json(s);
     view_key_ = pj["camera"].dump() + pj["image"].dump();
     lists_kept_ = false;
+    can_keep_lists_ = false;
+    full_frames_at_view_ = 0;
   }
 }
 
@@ -316,8 +321,12 @@ json SceneView::load_scene_text(const std::string& text, const std::string& name
 }
 
 SceneView::Frame SceneView::render(const json& page_scene, bool preview, const ProgressFn& progress) {
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  const auto t0 = Clock::now();
   Scene s = parse_page_scene(page_scene);
   ensure(s);
+  const auto t1 = Clock::now();
   ImageSpec image = s.image;
   if (preview) {
     image.width = std::max(1, (image.width + 1) / 2);
@@ -331,11 +340,14 @@ SceneView::Frame SceneView::render(const json& page_scene, bool preview, const P
   if (view_key != view_key_) {
     view_key_.clear();
     lists_kept_ = false;
+    can_keep_lists_ = false;
+    full_frames_at_view_ = 0;
     renderer_->set_view(s.camera, image);
     view_key_ = view_key;
   }
   renderer_->set_transfer_function(s.transfer_function);
   renderer_->set_compositing(s.render.optical_model, s.render.termination);
+  const auto t2 = Clock::now();
   RenderResult r;
   std::string mode;
   if (preview) {
@@ -345,11 +357,21 @@ SceneView::Frame SceneView::render(const json& page_scene, bool preview, const P
   } else if (lists_kept_) {
     r = renderer_->recomposite();
     mode = "recomposite";
+  } else if (full_frames_at_view_ == 0) {
+    // The first full frame at a view: its lists are kept afterwards, when
+    // the tab is idle (keep_lists), so that a view change is not charged
+    // for them.
+    r = renderer_->render(progress);
+    mode = "render";
   } else {
+    // A second full frame at the same view (a transfer-function edit) that
+    // found no kept lists: keep them now for the edits that follow.
     r = renderer_->render_keep_lists(progress);
     lists_kept_ = r.stats.lists_kept;
     mode = "render";
   }
+  if (!preview) ++full_frames_at_view_;
+  can_keep_lists_ = !preview && !lists_kept_;
   Frame f;
   f.background = image.background;
   f.header = {{"mode", mode},
@@ -357,9 +379,19 @@ SceneView::Frame SceneView::render(const json& page_scene, bool preview, const P
               {"width", r.image.width},
               {"height", r.image.height},
               {"stats", json::parse(r.stats.to_json())},
-              {"camera", camera_json(renderer_->camera())}};
+              {"camera", camera_json(renderer_->camera())},
+              {"color_points", s.transfer_function.color},
+              {"server_ms", {{"scene", ms(t0, t1)}, {"view", ms(t1, t2)}, {"frame", ms(t2, Clock::now())}}}};
   f.image = std::move(r.image);
   return f;
+}
+
+bool SceneView::keep_lists(const ProgressFn& progress) {
+  if (!renderer_ || !can_keep_lists_) return false;
+  can_keep_lists_ = false;
+  const RenderResult r = renderer_->render_keep_lists(progress);
+  lists_kept_ = r.stats.lists_kept;
+  return lists_kept_;
 }
 
 json SceneView::save_scene(const std::string& path, const json& page_scene) {

@@ -49,6 +49,11 @@ class SceneView {
   };
   // A frame of the page's scene; preview: a quarter of the pixels, 1 spp.
   Frame render(const nlohmann::json& scene, bool preview, const ProgressFn& progress);
+  // After a full frame whose lists are not kept: renders it again keeping
+  // them (the two-phase first pass), so that the next transfer-function edit
+  // re-composites. The worker calls it when the tab is idle; a newer request
+  // cancels it through `progress`. Returns whether lists are now kept.
+  bool keep_lists(const ProgressFn& progress);
   // Writes the page's scene to `path` (inside the data root, ending in
   // .json), its paths relative to the file's folder; returns "saved".
   nlohmann::json save_scene(const std::string& path, const nlohmann::json& scene);
@@ -71,6 +76,8 @@ class SceneView {
   std::unique_ptr<Renderer> renderer_;
   std::string data_key_, setup_key_, view_key_;
   bool lists_kept_ = false;
+  bool can_keep_lists_ = false;  // the last frame was full, at the current view
+  int full_frames_at_view_ = 0;
 };
 
 }  // namespace gridlight::server

@@ -359,6 +359,9 @@ void Server::Impl::accept() {
     if (ec) {
       if (ec == net::error::operation_aborted) return;
     } else {
+      // Frames are written as soon as they are encoded: no Nagle delay.
+      beast::error_code ignored;
+      socket.set_option(tcp::no_delay(true), ignored);
       std::make_shared<HttpSession>(std::move(socket), *this)->run();
     }
     {
