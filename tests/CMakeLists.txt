@@ -4,7 +4,7 @@ include(GoogleTest)
 # Tests read ../shared/data beside the project checkout.
 get_filename_component(GRIDLIGHT_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 
-foreach(area io host kernels)
+foreach(area io host kernels server)
   file(GLOB area_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(area STREQUAL "kernels")
     file(GLOB ref_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/reference/*.cpp)
@@ -36,3 +36,30 @@ foreach(header ${GRIDLIGHT_PUBLIC_HEADERS})
 endforeach()
 add_library(public_header_checks OBJECT ${header_checks})
 target_include_directories(public_header_checks PRIVATE ${CMAKE_SOURCE_DIR}/include)
+
+# The real-browser test of gridlight serve: Debian's chromium driven by
+# playwright-core (tests/browser; tools/install_deps.sh installs both). In CI
+# (CI set) a missing piece is an error, not a skipped test.
+find_program(GRIDLIGHT_NODE node)
+find_program(GRIDLIGHT_CHROMIUM chromium)
+set(browser_missing "")
+if(NOT GRIDLIGHT_NODE)
+  list(APPEND browser_missing "node")
+endif()
+if(NOT GRIDLIGHT_CHROMIUM)
+  list(APPEND browser_missing "chromium")
+endif()
+if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/browser/node_modules/playwright-core/package.json)
+  list(APPEND browser_missing "tests/browser/node_modules/playwright-core (npm ci in tests/browser)")
+endif()
+if(browser_missing)
+  if(DEFINED ENV{CI})
+    message(FATAL_ERROR "the browser test needs: ${browser_missing} (run tools/install_deps.sh)")
+  endif()
+  message(STATUS "browser test not built; missing: ${browser_missing}")
+else()
+  add_test(NAME Browser.ServeDragEditSave
+           COMMAND ${GRIDLIGHT_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/serve_test.mjs
+                   --gridlight $<TARGET_FILE:gridlight> --out ${CMAKE_BINARY_DIR}/browser-test)
+  set_tests_properties(Browser.ServeDragEditSave PROPERTIES TIMEOUT 300 ENVIRONMENT "CHROMIUM=${GRIDLIGHT_CHROMIUM}")
+endif()

@@ -9,7 +9,8 @@ cd "$here"
 mode="${1:-demo}"
 build="${BUILD_DIR:-build}"
 jobs="${JOBS:-$(nproc)}"
-bash tools/install_deps.sh
+# The demo needs no browser; the tests drive Debian's chromium.
+if [ "$mode" = demo ]; then GRIDLIGHT_BROWSER=0 bash tools/install_deps.sh; else bash tools/install_deps.sh; fi
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 case "$mode" in
   demo)

@@ -36,7 +36,7 @@ TEST(PublicApi, HeadersIncludeOnlyEachOtherAndTheStandardLibrary) {
 TEST(PublicApi, NothingBelowTheCliReadsTheEnvironment) {
   // The CLI parses GRIDLIGHT_* into typed options; the library takes only those.
   size_t files = 0;
-  for (const char* layer : {"host", "io", "include"})
+  for (const char* layer : {"host", "io", "include", "server"})
     for (const auto& entry : fs::recursive_directory_iterator(fs::path(GRIDLIGHT_SOURCE_DIR) / layer)) {
       if (!entry.is_regular_file()) continue;
       ++files;
