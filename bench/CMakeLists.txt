@@ -15,3 +15,8 @@ add_executable(bench_unstructured bench_unstructured.cpp ${CMAKE_SOURCE_DIR}/tes
 target_include_directories(bench_unstructured PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(bench_unstructured PRIVATE gridlight_internal)
 target_compile_definitions(bench_unstructured PRIVATE GRIDLIGHT_SHARED_DIR="${GRIDLIGHT_SHARED_DIR}")
+
+# PNG encoding of a frame, as the server sends it (bench/run_serve.sh).
+add_executable(bench_png bench_png.cpp)
+target_include_directories(bench_png PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(bench_png PRIVATE libgridlight)

@@ -254,8 +254,19 @@ json SceneView::adopt(const Scene& s, std::unique_ptr<SceneData> loaded) {
   automatic.perspective = s.camera.perspective;
   automatic.view_angle = s.camera.view_angle;
   const ResolvedCamera auto_camera = resolve_camera(automatic, renderer_->live_box());
-  json info = {{"blocks", data_->blocks.size()}, {"scalar", data_->scalar_name}, {"path", data_->path},
-               {"warnings", data_->warnings}};
+  // Files named relative to the data root (the page never sees the
+  // server's absolute paths).
+  std::string files;
+  for (const DataSource& d : s.data)
+    for (const std::string& f : {d.grid, d.solution})
+      if (!f.empty()) files += (files.empty() ? "" : ", ") + (f == kBuiltinDemo ? f : root_.relative(f));
+  std::vector<std::string> warnings;
+  for (std::string w : data_->warnings) {
+    for (size_t at; (at = w.find(root_.path() + "/")) != std::string::npos;) w.erase(at, root_.path().size() + 1);
+    warnings.push_back(w);
+  }
+  json info = {{"blocks", data_->blocks.size()}, {"scalar", data_->scalar_name}, {"path", files},
+               {"warnings", warnings}};
   uint64_t nodes = 0;
   for (const DataBlock& b : data_->blocks) nodes += b.scalar.size();
   info["nodes"] = nodes;

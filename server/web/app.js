@@ -324,7 +324,13 @@ function showError(s) { const e = $('error'); e.textContent = s; e.hidden = fals
 function hideError() { $('error').hidden = true; }
 
 function showStats(h) {
-  const s = h.stats, t = s.time_ms || {};
+  // A re-composite sorts nothing: the view's measures stay those of the
+  // frame that sampled the lists.
+  if (h.mode !== 'recomposite') state.viewStats = h.stats;
+  const v = state.viewStats || h.stats;
+  const s = Object.assign({}, v, { time_ms: Object.assign({}, v.time_ms, { total: h.stats.time_ms.total,
+    composite: h.stats.time_ms.composite }) });
+  const t = s.time_ms || {};
   const rows = [
     ['mode', h.mode],
     ['frame (ms)', (t.total || 0).toFixed(1)],
