@@ -3,6 +3,7 @@
 #include <cgnslib.h>
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -85,14 +87,18 @@ std::string type_name(int type) {
 
 std::string count_text(int64_t n, const char* what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); }
 
-// Closes the CGNS file on every path.
+// Set in the probe child of crashes_libcgns, which exits without closing.
+bool g_probe_child = false;
+
+// Closes the CGNS file on every path (but in the probe child: cg_close is
+// where libcgns 3.4 crashes after some damaged files fail to read).
 struct OpenFile {
   int fn = -1;
   OpenFile() = default;
   OpenFile(const OpenFile&) = delete;
   OpenFile& operator=(const OpenFile&) = delete;
   ~OpenFile() {
-    if (fn != -1) cg_close(fn);
+    if (fn != -1 && !g_probe_child) cg_close(fn);
   }
 };
 
@@ -124,6 +130,20 @@ std::string adf_header_problem(int fd, int64_t size) {
     const char tag[4] = {'A', 'd', 'F', char('0' + t)};
     if (std::memcmp(header + kTagAt[t], tag, 4) != 0)
       return "not a CGNS file (neither an HDF5 signature nor an ADF header)";
+  }
+  // After AdF2: the numeric format (IEEE big or little endian, Cray,
+  // native) and the operating system's size (little/big: 32/64 bit). libcgns
+  // asserts on any other value (found by tests/fuzz/fuzz_cgns).
+  if (std::strchr("BLCN", header[100]) == nullptr || header[100] == 0 || (header[101] != 'L' && header[101] != 'B'))
+  {
+    auto shown = [](char c) {
+      if (c > 32 && c < 127) return std::string(1, c);
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", unsigned(static_cast<unsigned char>(c)));
+      return std::string(hex);
+    };
+    return "damaged ADF header (numeric format '" + shown(header[100]) + "' and size '" + shown(header[101]) +
+           "' at byte 100 are not ADF's)";
   }
   return "";
 }
@@ -567,9 +587,86 @@ class CgnsReader {
   MeshFile out_;
 };
 
+// libcgns 3.4 (Debian's) asserts on some damaged files, and crashes in
+// cg_close after others failed to read (tests/fuzz/fuzz_cgns found both). So
+// the whole read runs once in a forked child first; the child never closes
+// the file, and sends back "" (it read the file) or the InputError's
+// message. When the child dies or says nothing, or refused the file, this
+// process never runs libcgns on it. Called with the libcgns mutex held.
+// Returns the problem, or "" for a file the child read (the real read follows).
+std::string crashes_libcgns(const std::string& cgns_path, const std::string& name);
+MeshFile read_unchecked(const std::string& cgns_path, const std::string& name);
+
 // Serialises libcgns, collects its warnings, and reads.
 MeshFile read_locked(const std::string& cgns_path, const std::string& name) {
   std::lock_guard<std::mutex> lock(cgns_mutex());
+  if (const std::string problem = crashes_libcgns(cgns_path, name); !problem.empty())
+    throw InputError(name + ": " + problem);
+  return read_unchecked(cgns_path, name);
+}
+
+std::string crashes_libcgns(const std::string& cgns_path, const std::string& name) {
+  int fds[2];
+  if (::pipe(fds) != 0) return "";  // no child: read as before
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return "";
+  }
+  if (pid == 0) {
+    // The child: quiet; "R" when libcgns got through, "E" + the message of a
+    // clean refusal.
+    ::close(fds[0]);
+    g_probe_child = true;
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    if (devnull >= 0) {
+      ::dup2(devnull, 2);
+      ::dup2(devnull, 1);
+    }
+    std::string reply = "R";
+    try {
+      read_unchecked(cgns_path, name);
+    } catch (const InputError& e) {
+      reply = std::string("E") + e.what();
+    } catch (...) {
+      reply = "Einternal error in the reader";
+    }
+    size_t done = 0;
+    while (done < reply.size()) {
+      const ssize_t n = ::write(fds[1], reply.data() + done, reply.size() - done);
+      if (n <= 0) break;
+      done += size_t(n);
+    }
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string reply;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    reply.append(buf, size_t(n));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (reply == "R") return "";
+  if (!reply.empty() && reply[0] == 'E') {
+    // The child's message names the file already.
+    std::string m = reply.substr(1);
+    const std::string prefix = name + ": ";
+    return m.compare(0, prefix.size(), prefix) == 0 ? m.substr(prefix.size()) : m;
+  }
+  if (WIFSIGNALED(status))
+    return std::string("damaged file: libcgns crashed reading it (") + strsignal(WTERMSIG(status)) +
+           "); nothing of it was used";
+  return "damaged file: libcgns failed reading it; nothing of it was used";
+}
+
+MeshFile read_unchecked(const std::string& cgns_path, const std::string& name) {
   // Index 1 is the first core (non-rind) point: the arrays read below leave
   // rind planes out. (The default of libcgns 3.4; set in case it changes.)
   cg_configure(CG_CONFIG_RIND_INDEX, CG_CONFIG_RIND_CORE);

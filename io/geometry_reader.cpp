@@ -57,6 +57,91 @@ void check_obj_indices(const std::string& bytes, const std::string& name) {
   }
 }
 
+// A PLY header checked line by line before assimp sees the file: assimp
+// 5.2 loops forever on some malformed headers (found by
+// tests/fuzz/fuzz_geometry), and allocates what an element count claims.
+// The header is "ply", "format ...", then element, property, comment and
+// obj_info lines up to "end_header"; each element's count must fit in the
+// bytes after the header (at least one byte per property of each row).
+void check_ply_header(const std::string& bytes, const std::string& name) {
+  if (bytes.compare(0, 3, "ply") != 0) throw InputError(name + ": not a PLY file (it does not start with 'ply')");
+  // The end_header line: the word alone on its line.
+  size_t end = std::string::npos;
+  for (size_t at = bytes.find("\nend_header"); at != std::string::npos && at < (size_t(1) << 20);
+       at = bytes.find("\nend_header", at + 1)) {
+    const size_t after = at + 11;
+    if (after == bytes.size() || bytes[after] == '\n' || (bytes[after] == '\r' && after + 1 < bytes.size() &&
+                                                            bytes[after + 1] == '\n')) {
+      end = at + 1;
+      break;
+    }
+  }
+  if (end == std::string::npos) throw InputError(name + ": PLY header has no end_header line in its first MiB");
+  static const char* const kTypes[] = {"char",  "uchar", "short",  "ushort", "int",    "uint",    "float",  "double",
+                                       "int8",  "uint8", "int16",  "uint16", "int32",  "uint32",  "float32", "float64"};
+  auto is_type = [&](const std::string& t) {
+    for (const char* k : kTypes)
+      if (t == k) return true;
+    return false;
+  };
+  std::istringstream in(bytes.substr(0, end));
+  std::string line;
+  int lineno = 0;
+  bool format = false;
+  uint64_t rows_bytes = 0;  // the least the elements need
+  uint64_t count = 0, properties = 0;
+  auto close_element = [&] {
+    rows_bytes += count * std::max<uint64_t>(properties, 1);
+    count = properties = 0;
+  };
+  auto bad = [&](const std::string& problem) {
+    throw InputError(name + ": PLY header line " + std::to_string(lineno) + ": " + problem);
+  };
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string tag;
+    words >> tag;
+    if (lineno == 1) {
+      if (tag != "ply") bad("expected 'ply'");
+      continue;
+    }
+    if (tag.empty() || tag == "comment" || tag == "obj_info") continue;
+    if (tag == "format") {
+      std::string kind, version, extra;
+      words >> kind >> version >> extra;
+      if (kind != "ascii" && kind != "binary_little_endian" && kind != "binary_big_endian")
+        bad("unknown format '" + kind + "'");
+      if (version != "1.0" || !extra.empty()) bad("expected 'format " + kind + " 1.0'");
+      format = true;
+    } else if (tag == "element") {
+      close_element();
+      std::string element, n;
+      words >> element >> n;
+      char* stop = nullptr;
+      const unsigned long long v = std::strtoull(n.c_str(), &stop, 10);
+      if (element.empty() || n.empty() || *stop != '\0' || n[0] == '-') bad("expected 'element NAME COUNT'");
+      count = v;
+    } else if (tag == "property") {
+      std::vector<std::string> w;
+      for (std::string t; words >> t;) w.push_back(t);
+      const bool ok = (w.size() == 2 && is_type(w[0])) ||
+                      (w.size() == 4 && w[0] == "list" && is_type(w[1]) && is_type(w[2]));
+      if (!ok) bad("expected 'property TYPE NAME' or 'property list COUNT_TYPE ITEM_TYPE NAME'");
+      ++properties;
+    } else {
+      bad("unexpected '" + tag + "' before end_header");
+    }
+  }
+  close_element();
+  if (!format) throw InputError(name + ": PLY header has no format line");
+  const uint64_t body = bytes.size() - end;
+  if (rows_bytes > body)
+    throw InputError(name + ": PLY header's elements need at least " + std::to_string(rows_bytes) +
+                     " bytes, the file has " + std::to_string(body) + " after its header (truncated or damaged)");
+}
+
 }  // namespace
 
 SurfaceMesh read_geometry_bytes(const std::string& bytes, const std::string& name, const GeometrySpec& spec) {
@@ -64,6 +149,7 @@ SurfaceMesh read_geometry_bytes(const std::string& bytes, const std::string& nam
   if (ext != "obj" && ext != "stl" && ext != "ply")
     throw InputError(name + ": geometry must be an OBJ, STL or PLY file (by its extension)");
   if (ext == "obj") check_obj_indices(bytes, name);
+  if (ext == "ply") check_ply_header(bytes, name);
   Assimp::Importer importer;
   // No triangulation by assimp (gridlight splits polygons itself, SPEC 3);
   // identical vertices joined so that neighbouring triangles share nodes and

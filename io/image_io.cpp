@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <new>
+#include <stdexcept>
 #include <unistd.h>
 
 #include <OpenEXR/ImfChannelList.h>
@@ -128,6 +129,27 @@ class MemoryOStream : public Imf::OStream {
   size_t pos_ = 0;
 };
 
+// OpenEXR input from memory.
+class MemoryIStream : public Imf::IStream {
+ public:
+  MemoryIStream(const std::string& bytes, const std::string& name) : Imf::IStream(name.c_str()), bytes_(bytes) {}
+  bool read(char c[], int n) override {
+    if (n < 0 || size_t(n) > bytes_.size() - pos_) throw std::runtime_error("file ends early (truncated)");
+    std::memcpy(c, bytes_.data() + pos_, size_t(n));
+    pos_ += size_t(n);
+    return pos_ < bytes_.size();
+  }
+  uint64_t tellg() override { return pos_; }
+  void seekg(uint64_t pos) override {
+    if (pos > bytes_.size()) throw std::runtime_error("seek past the end (truncated)");
+    pos_ = size_t(pos);
+  }
+
+ private:
+  const std::string& bytes_;
+  size_t pos_ = 0;
+};
+
 void write_bytes(const std::string& path, const std::vector<unsigned char>& bytes, const char* what) {
   write_file_atomically(path, [&](const std::string& tmp) {
     FILE* fp = std::fopen(tmp.c_str(), "wb");
@@ -142,12 +164,21 @@ void write_bytes(const std::string& path, const std::vector<unsigned char>& byte
 
 struct PngRead {
   PngError err;
+  const unsigned char* data = nullptr;  // the file's bytes
+  size_t size = 0, pos = 0;
   png_uint_32 width = 0, height = 0;
   std::vector<unsigned char>* rgb = nullptr;    // owned by the caller
   std::vector<png_bytep>* rows = nullptr;       // owned by the caller
 };
 
-bool png_read_rows(FILE* fp, PngRead* r) {
+void png_take(png_structp png, png_bytep out, png_size_t length) {
+  auto* r = static_cast<PngRead*>(png_get_io_ptr(png));
+  if (length > r->size - r->pos) png_error(png, "file ends early (truncated)");
+  std::memcpy(out, r->data + r->pos, length);
+  r->pos += length;
+}
+
+bool png_read_rows(PngRead* r) {
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &r->err, png_error_handler, png_warning_handler);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
@@ -159,14 +190,24 @@ bool png_read_rows(FILE* fp, PngRead* r) {
     png_destroy_read_struct(&png, &info, nullptr);
     return false;
   }
-  png_init_io(png, fp);
+  png_set_read_fn(png, r, png_take);
   png_set_sig_bytes(png, 8);
+  r->pos = 8;
   png_read_info(png, info);
   r->width = png_get_image_width(png, info);
   r->height = png_get_image_height(png, info);
   if (r->width == 0 || r->height == 0 || int64_t(r->width) * r->height > kMaxPixels) {
     std::snprintf(r->err.message, sizeof r->err.message, "image size %ux%u is empty or too large",
                   unsigned(r->width), unsigned(r->height));
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  // Deflate expands at most about 1032:1: a header asking for more pixels
+  // than the file can hold is damage, refused before anything is allocated.
+  if (double(r->width) * double(r->height) > 1100.0 * double(r->size)) {
+    std::snprintf(r->err.message, sizeof r->err.message,
+                  "image size %ux%u cannot fit in a file of %zu bytes (truncated or corrupt)", unsigned(r->width),
+                  unsigned(r->height), r->size);
     png_destroy_read_struct(&png, &info, nullptr);
     return false;
   }
@@ -237,10 +278,13 @@ void write_exr(const std::string& path, const Image& im) {
   write_bytes(path, bytes, "OpenEXR");
 }
 
-Image read_exr(const std::string& path) {
+Image read_exr(const std::string& path) { return decode_exr(read_file_bytes(path, size_t(1) << 31), path); }
+
+Image decode_exr(const std::string& bytes, const std::string& path) {
   Image im;
   try {
-    Imf::InputFile file(path.c_str());
+    MemoryIStream stream(bytes, path);
+    Imf::InputFile file(stream);
     const Imath::Box2i dw = file.header().dataWindow();
     const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, h = int64_t(dw.max.y) - dw.min.y + 1;
     if (w < 1 || h < 1 || w * h > kMaxPixels)
@@ -315,25 +359,25 @@ void write_png(const std::string& path, const Image& im, const std::array<double
   write_bytes(path, bytes, "PNG");
 }
 
-std::vector<unsigned char> read_png_rgb(const std::string& path, int* width, int* height) {
-  FILE* fp = std::fopen(path.c_str(), "rb");
-  if (!fp) fail(path, std::string("cannot open PNG: ") + std::strerror(errno));
-  unsigned char sig[8] = {};
-  if (std::fread(sig, 1, 8, fp) != 8 || png_sig_cmp(sig, 0, 8) != 0) {
-    std::fclose(fp);
-    fail(path, "not a PNG file");
-  }
+std::vector<unsigned char> decode_png_rgb(const std::string& bytes, const std::string& path, int* width,
+                                          int* height) {
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+  if (bytes.size() < 8 || png_sig_cmp(data, 0, 8) != 0) fail(path, "not a PNG file");
   std::vector<unsigned char> rgb;
   std::vector<png_bytep> rows;
   PngRead r;
+  r.data = data;
+  r.size = bytes.size();
   r.rgb = &rgb;
   r.rows = &rows;
-  bool ok = png_read_rows(fp, &r);
-  std::fclose(fp);
-  if (!ok) fail(path, std::string("cannot read PNG: ") + r.err.message);
+  if (!png_read_rows(&r)) fail(path, std::string("cannot read PNG: ") + r.err.message);
   if (width) *width = int(r.width);
   if (height) *height = int(r.height);
   return rgb;
+}
+
+std::vector<unsigned char> read_png_rgb(const std::string& path, int* width, int* height) {
+  return decode_png_rgb(read_file_bytes(path, size_t(1) << 31), path, width, height);
 }
 
 }  // namespace gridlight

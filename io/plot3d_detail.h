@@ -108,6 +108,16 @@ struct Source {
     std::memcpy(&f, &u, 4);
     return f;
   }
+  // The value at an integer's position as a number for messages: the token
+  // (ASCII), or its 4 bytes read as a float32 (binary), so that a real read as
+  // an integer shows as the real it is. Never reads past the integer's bytes.
+  double integer_as_number(int64_t pos) const {
+    if (tokens) return tokens->values[size_t(pos)];
+    const uint32_t u = uint32_t(load(pos, 4));
+    float f;
+    std::memcpy(&f, &u, 4);
+    return f;
+  }
   int64_t byte_offset(int64_t pos) const {
     if (!tokens) return pos;
     return pos < size() ? tokens->offsets[size_t(pos)] : nbytes;

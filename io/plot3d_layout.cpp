@@ -150,7 +150,7 @@ bool LayoutWalk::read_dims() {
       const char* what = d < c_.dim ? kAxis[d] : "nvar";
       if (!whole) {
         if (!header_checked) return fail(kImplausible, "dimension is not a whole number");
-        return fail(kBadDims, block_prefix(b) + what + " = " + std::to_string(src_.real(at)) +
+        return fail(kBadDims, block_prefix(b) + what + " = " + std::to_string(src_.integer_as_number(at)) +
                                   " is not a whole number" + at_byte(src_, at));
       }
       if (v < 1 || (!header_checked && v > kMaxPlausibleCount)) {
@@ -326,7 +326,8 @@ bool LayoutWalk::check_iblank() {
       const int64_t at = bp.iblank_pos + n * ri_;
       int64_t v = 0;
       if (!src_.integer(at, &v) || v < -kMaxPlausibleIblank || v > kMaxPlausibleIblank)
-        return fail(kBadContent, block_prefix(b) + node_text(bp, n) + ": iblank " + std::to_string(src_.real(at)) +
+        return fail(kBadContent, block_prefix(b) + node_text(bp, n) + ": iblank " +
+                                     std::to_string(src_.integer_as_number(at)) +
                                      " is not a plausible iblank value" + at_byte(src_, at));
       any_live = any_live || v != 0;
     }

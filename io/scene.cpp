@@ -562,6 +562,13 @@ void apply_override(json& doc, const std::string& assignment) {
 
   json value = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (value.is_discarded()) value = text;  // not JSON: a plain string
+  // Scenes are JSON: every string in them is UTF-8 (a value that is not
+  // would make the scene impossible to write back, e.g. with --write-scene).
+  try {
+    (void)value.dump();
+  } catch (const json::type_error&) {
+    bad("the value is not valid UTF-8 text");
+  }
 
   if (doc.is_null()) doc = json::object();
   json* cur = &doc;
@@ -656,7 +663,15 @@ Scene apply_overrides(const Scene& scene, const std::vector<std::string>& overri
   return parse_scene(doc, scene.base_dir);
 }
 
-std::string scene_to_json_text(const Scene& scene) { return scene_to_json(scene).dump(2) + "\n"; }
+std::string scene_to_json_text(const Scene& scene) {
+  try {
+    return scene_to_json(scene).dump(2) + "\n";
+  } catch (const json::type_error& e) {
+    // A path from the command line (the quick path) that is not UTF-8.
+    throw InputError(std::string("cannot write the scene as JSON: a path or name in it is not valid UTF-8 (") +
+                     e.what() + ")");
+  }
+}
 
 json scene_to_json(const Scene& s) {
   json out = json::object();

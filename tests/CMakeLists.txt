@@ -23,6 +23,8 @@ foreach(area io host kernels server)
   endif()
 endforeach()
 
+add_subdirectory(fuzz)
+
 # The public headers stand alone on include/ only: no internal, OpenCL or
 # JSON header is reachable from them (a violation fails the build).
 file(GLOB GRIDLIGHT_PUBLIC_HEADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/include/gridlight/*.h)

@@ -27,5 +27,8 @@ std::vector<unsigned char> encode_exr(const Image& image);
 std::vector<unsigned char> encode_png(const Image& image, const std::array<double, 3>& background);
 // Reads an 8-bit RGB or RGBA PNG; returns rgb bytes row-major, top row first.
 std::vector<unsigned char> read_png_rgb(const std::string& path, int* width, int* height);
+// The same two from a file's bytes in memory; `path` names it in messages.
+Image decode_exr(const std::string& bytes, const std::string& path);
+std::vector<unsigned char> decode_png_rgb(const std::string& bytes, const std::string& path, int* width, int* height);
 
 }  // namespace gridlight

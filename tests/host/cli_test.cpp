@@ -310,6 +310,20 @@ TEST(CliOutput, UnwritableWriteSceneOrBenchJsonFailWithExitOne) {
   EXPECT_TRUE(contains(bench.err, missing + "/bench.json")) << bench.describe();
 }
 
+// The fuzzer's finding of issue 11: an override whose value is not UTF-8,
+// with --write-scene, ended in "internal error" (exit 4). Now it is bad
+// input (exit 1) naming the override, and nothing is written.
+TEST(CliOutput, AnOverrideThatIsNotUtf8WithWriteSceneIsBadInput) {
+  const std::string dir = temp_dir();
+  CliResult r = run_gridlight(with_small({"render", "demo", "-o", dir + "/c.png", "--set", "data.format=\xff",
+                                          "--write-scene", dir + "/scene.json"}));
+  EXPECT_EQ(r.code, 1) << r.describe();
+  EXPECT_TRUE(contains(r.err, "override 'data.format=")) << r.describe();
+  EXPECT_TRUE(contains(r.err, "not valid UTF-8")) << r.describe();
+  EXPECT_FALSE(contains(r.err, "internal error")) << r.describe();
+  EXPECT_TRUE(dir_entries(dir).empty()) << r.describe();
+}
+
 // ---------------------------------------------------------------------------
 // rendering
 

@@ -702,3 +702,31 @@ TEST(CgnsReader, LongPathsAndFilesOfANewerCgnsGiveOneLineErrors) {
 
 }  // namespace
 }  // namespace gridlight
+
+namespace gridlight {
+namespace {
+
+std::string corpus_file(const std::string& name) {
+  return std::string(GRIDLIGHT_SOURCE_DIR) + "/tests/fuzz/corpus/cgns/" + name;
+}
+
+// Found by tests/fuzz/fuzz_cgns (issue 11). libcgns 3.4 asserts (aborting
+// the process) on an ADF header whose size byte is not 'L' or 'B': now the
+// header is checked first. And after failing to read a damaged node list
+// it crashes in cg_close: now every read runs first in a forked child that
+// never closes, and this process refuses the file with the child's message
+// without running libcgns on it.
+TEST(CgnsReader, DamagedFilesThatCrashLibcgnsAreRefusedInstead) {
+  const std::string header = input_error_of([&] { read_cgns_file(corpus_file("crash-adf-os-size-assert.bin")); });
+  EXPECT_TRUE(contains(header, "damaged ADF header")) << header;
+  EXPECT_TRUE(contains(header, "size '\\x00'")) << header;
+  const std::string nodes = input_error_of([&] { read_cgns_file(corpus_file("crash-cg-close-after-bad-children.bin")); });
+  EXPECT_TRUE(contains(nodes, "crash-cg-close-after-bad-children.bin: ")) << nodes;
+  EXPECT_FALSE(nodes.empty());
+  // The seeds still read, through the child and then here.
+  EXPECT_EQ(read_cgns_file(corpus_file("structured_adf.cgns")).blocks.size(), 1u);
+  EXPECT_EQ(read_cgns_file(corpus_file("tetra_hdf5.cgns")).blocks.size(), 1u);
+}
+
+}  // namespace
+}  // namespace gridlight

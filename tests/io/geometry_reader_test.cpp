@@ -150,3 +150,34 @@ TEST(GeometryReader, BadFilesAreRefusedNamingTheFileAndTheElement) {
   m = error_of(spec_for(dir + "/missing.obj"));
   EXPECT_NE(m.find("missing.obj: cannot open file"), std::string::npos) << m;
 }
+
+namespace {
+
+std::string corpus_input(const std::string& target, const std::string& name) {
+  return test::read_file(std::string(GRIDLIGHT_SOURCE_DIR) + "/tests/fuzz/corpus/" + target + "/" + name);
+}
+
+// Found by tests/fuzz/fuzz_geometry (issue 11): assimp 5.2 loops forever on
+// these PLY headers (a property with no name; a line that is not PLY). Now
+// the header is checked first and refused, naming the line (or the
+// missing end_header line).
+TEST(GeometryReader, PlyHeadersThatHangAssimpAreRefusedNamingTheLine) {
+  for (const char* name : {"timeout-ply-header-loop.bin", "timeout-ply-bad-property.bin"}) {
+    const std::string bytes = corpus_input("geometry", name).substr(1);  // after the selector byte
+    try {
+      read_geometry_bytes(bytes, "hang.ply", {});
+      FAIL() << name << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("hang.ply: PLY header"), std::string::npos) << e.what();
+    }
+  }
+  // An element count the file cannot hold is refused before assimp allocates it.
+  const std::string big = "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
+                          "property float z\nend_header\n0 0 0\n";
+  EXPECT_NE(test::input_error_of([&] { read_geometry_bytes(big, "big.ply", {}); }).find("truncated or damaged"),
+            std::string::npos);
+  // The seeds' good PLY still reads.
+  EXPECT_EQ(read_geometry_bytes(corpus_input("geometry", "quad.ply").substr(1), "quad.ply", {}).triangles.size(), 6u);
+}
+
+}  // namespace

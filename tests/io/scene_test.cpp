@@ -521,3 +521,35 @@ TEST(SceneParaView, Errors) {
 
 }  // namespace
 }  // namespace gridlight
+
+namespace gridlight {
+namespace {
+
+// Found by tests/fuzz/fuzz_scene (issue 11): a --set value that is not
+// UTF-8 was taken as a string and made the scene impossible to write back
+// (--write-scene ended in an internal error). Now the override is refused,
+// naming it; and a path that is not UTF-8 (the quick path takes file names
+// from the command line) makes writing the scene an InputError.
+TEST(SceneOverrides, AValueThatIsNotUtf8IsRefusedNamingTheOverride) {
+  const std::string text = R"({"data": {"grid": "builtin:demo"}})";
+  try {
+    parse_scene_text(text, "", "s.json", {"data.format=\xff"});
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("override 'data.format="), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not valid UTF-8"), std::string::npos) << e.what();
+  }
+  // Valid UTF-8 beyond ASCII is a string like any other, and round-trips.
+  const Scene s = parse_scene_text(text, "", "s.json", {"data.scalar=\xc3\xa9nergie"});
+  EXPECT_EQ(s.data[0].scalar, "\xc3\xa9nergie");
+  EXPECT_EQ(scene_to_json_text(parse_scene_text(scene_to_json_text(s), "", "w.json")), scene_to_json_text(s));
+}
+
+TEST(SceneOverrides, WritingAScenePathThatIsNotUtf8IsAnInputError) {
+  Scene s = builtin_demo_scene();
+  s.data[0].grid = "/data/run\xff.xyz";
+  EXPECT_THROW(scene_to_json_text(s), InputError);
+}
+
+}  // namespace
+}  // namespace gridlight
