@@ -146,6 +146,7 @@ struct Plan {
   int64_t end = 0;       // position after the last block
   int64_t trailing = 0;  // units after the last block
   int64_t total_nodes = 0;
+  int64_t claimed_end = -1;  // the size the header asks for, in units (-1: header not read)
 };
 
 // The plan chosen for a file, the source it reads (pointing into the

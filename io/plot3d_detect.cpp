@@ -176,6 +176,11 @@ Detection detect(const std::string& name, const std::string& bytes, const Plot3D
   const std::vector<Candidate> cands = enumerate(hint, ascii, kinds);
   Detection best3, best2;
   bool have3 = false, have2 = false;
+  // The 3D layout the file is nearest to being cut off from: truncated, and
+  // short by a few values (at most 8, or 1% of the size its header asks for;
+  // SPEC 2).
+  Plan near_cut;
+  int64_t near_short = -1;
   std::string ambiguous;
   for (const Candidate& c : cands) {
     Source src = base;
@@ -186,6 +191,14 @@ Detection detect(const std::string& name, const std::string& bytes, const Plot3D
     bool& have = c.dim == 3 ? have3 : have2;
     if (c.dim == 3 && have && p.score == kFitsExact && best.plan.score == kFitsExact && ambiguous.empty())
       ambiguous = c.layout.describe();
+    if (c.dim == 3 && p.score == kTruncated && p.claimed_end > src.size()) {
+      const int64_t shortfall = p.claimed_end - src.size();
+      const int64_t few = std::max<int64_t>(p.claimed_end / 100, 8 * src.real_units());
+      if (shortfall <= few && (near_short < 0 || shortfall < near_short)) {
+        near_short = shortfall;
+        near_cut = p;
+      }
+    }
     const bool better = !have || rank(p) > rank(best.plan);
     if (better) {
       best.plan = std::move(p);
@@ -216,6 +229,22 @@ Detection detect(const std::string& name, const std::string& bytes, const Plot3D
                      (p.blocks.size() == 1 ? "" : "s") + ", block 0 is " + dims_text(p.blocks[0].n, 2) +
                      " nodes; read as " + p.cand.layout.describe() + "): gridlight needs 3D grids");
   }
+  const bool near_is_best = near_short >= 0 && have3 && best3.plan.cand.layout.describe() == near_cut.cand.layout.describe() &&
+                            best3.plan.cand.kind == near_cut.cand.kind;
+  if (near_short >= 0 && !near_is_best) {
+    // No layout fits, and one with another section (iblank, a block, a
+    // variable) is a few values short: say the file looks truncated.
+    const Plot3DLayout& L = near_cut.cand.layout;
+    const char* unit = ascii ? "numbers" : "bytes";
+    std::string kind = solution ? (near_cut.cand.kind == Kind::Function ? "function file" : "Q file") : "grid";
+    std::string what_layout = std::string(L.multi_block ? "multi-block " : "single-block ") + kind +
+                              (!solution && L.iblank ? " with iblank" : "");
+    std::string advice;
+    if (!solution && L.iblank && hint.iblank < 0) advice = "; if it has no iblank, say data.format=no-iblank";
+    throw InputError(name + ": " + std::to_string(near_short) + " " + unit + " short of a " + what_layout +
+                     " (expected " + std::to_string(near_cut.claimed_end) + ", found " + std::to_string(base.size()) +
+                     "): the file looks truncated; read as " + L.describe() + advice);
+  }
   if (!have3 || best3.plan.score == kImplausible) {
     if (!ascii && hint.ascii < 0 && !binary_pinned) {
       // Text with a few stray bytes is a damaged ASCII file, not binary.
@@ -239,7 +268,12 @@ Detection detect(const std::string& name, const std::string& bytes, const Plot3D
                      " (Fortran records or raw, either byte order, single- or multi-block, float32 or float64" +
                      (solution ? "" : ", with or without iblank") + ")");
   }
-  throw InputError(name + ": " + best3.plan.problem + "; read as " + best3.plan.cand.layout.describe());
+  throw InputError(name + ": " + best3.plan.problem + "; read as " + best3.plan.cand.layout.describe() +
+                   (near_is_best ? "; " + std::to_string(near_short) + (ascii ? " numbers" : " bytes") +
+                                       " short of the size its header asks for (expected " +
+                                       std::to_string(near_cut.claimed_end) + ", found " +
+                                       std::to_string(base.size()) + ")"
+                                 : ""));
 }
 
 }  // namespace gridlight::plot3d_detail

@@ -221,6 +221,7 @@ bool LayoutWalk::compute_block_sizes() {
   // A file far shorter than its header claims is more likely read with the
   // wrong layout than cut off.
   truncated_score_ = claimed_end / 16 > src_.size() ? kTruncatedFar : kTruncated;
+  p_.claimed_end = claimed_end;
   return true;
 }
 
@@ -296,7 +297,8 @@ bool LayoutWalk::walk_blocks() {
 }
 
 // After the last block: nothing (an exact fit), fewer units than one value
-// per node (a fit with trailing bytes), or more (no fit).
+// per node and at most 1% of the file (a fit with trailing bytes), or more
+// (no fit: SPEC 2).
 bool LayoutWalk::classify_trailing() {
   p_.end = pos_;
   p_.trailing = src_.size() - pos_;
@@ -311,6 +313,10 @@ bool LayoutWalk::classify_trailing() {
                                " after the last block, at least one value per node (" +
                                std::to_string(one_per_node) + " " + units_ +
                                "): a misdetected layout or a damaged file" + at_byte(src_, pos_));
+  if (p_.trailing > src_.size() / 100)
+    return fail(kTrailing, std::to_string(p_.trailing) + " trailing " + units_ + " after the last block, over 1% of the "
+                               "file's " + std::to_string(src_.size()) + ": a misdetected layout or a damaged file" +
+                               at_byte(src_, pos_));
   p_.score = kFitsTrailing;
   return true;
 }

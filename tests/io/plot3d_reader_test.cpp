@@ -392,6 +392,64 @@ TEST_F(Plot3DBadFile, Truncated) {
       << e;
 }
 
+// SPEC 2 (updated, issue 11): a file a few values short of a layout with one
+// more section says it looks truncated, by how many bytes, and what to set
+// if the section is not there. Before, postxyz.bin without its last 1000
+// bytes read as a grid without iblank with a warning: the blanking was lost.
+TEST_F(Plot3DBadFile, AGridWithIblankCutShortLooksTruncatedInsteadOfLosingItsIblank) {
+  SKIP_WITHOUT_SHARED();
+  std::string bytes = test::read_file(data("postxyz.bin"));
+  bytes.resize(bytes.size() - 1000);
+  const std::string e = error_reading_grid(write("postxyz.bin", bytes));
+  EXPECT_TRUE(contains(e, "postxyz.bin: 1000 bytes short of a single-block grid with iblank (expected 1755916, "
+                          "found 1754916): the file looks truncated"))
+      << e;
+  EXPECT_TRUE(contains(e, "if it has no iblank, say data.format=no-iblank")) << e;
+}
+
+TEST_F(Plot3DBadFile, HandMadeFilesAFewValuesShortSayHowManyBytes) {
+  // A raw little-endian single-block float32 grid with iblank, 3x2x2 nodes,
+  // without its last iblank value.
+  std::string raw;
+  auto put = [&](const void* p, size_t n) { raw.append(static_cast<const char*>(p), n); };
+  const int32_t dims[3] = {3, 2, 2};
+  put(dims, sizeof dims);
+  for (int c = 0; c < 3; ++c)
+    for (int n = 0; n < 12; ++n) {
+      const float v = float(c == 0 ? n % 3 : c == 1 ? (n / 3) % 2 : n / 6);
+      put(&v, 4);
+    }
+  for (int n = 0; n < 12; ++n) {
+    const int32_t ib = 1;
+    put(&ib, 4);
+  }
+  const std::string whole = raw;
+  raw.resize(raw.size() - 4);
+  std::string e = error_reading_grid(write("raw.xyz", raw));
+  EXPECT_TRUE(contains(e, "raw.xyz: 4 bytes short of a single-block grid with iblank (expected " +
+                              std::to_string(whole.size()) + ", found " + std::to_string(raw.size()) + ")"))
+      << e;
+  // With the iblank pinned away, the 44 bytes left over are an error too:
+  // more than 1% of the file.
+  e = error_reading_grid(write("raw.xyz", raw), Plot3DFormatHint::parse("no-iblank"));
+  EXPECT_TRUE(contains(e, "44 trailing bytes")) << e;
+
+  // A Q file 8 bytes short of its last block, no other layout near: the
+  // walk's own message, with the shortfall; no iblank advice.
+  StructuredGrid g = make_grid(false);
+  const std::string qpath = dir + "/q.q";
+  write_plot3d_q(qpath, g, make_q(g));
+  std::string q = test::read_file(qpath);
+  const size_t q_size = q.size();
+  q.resize(q_size - 8);
+  const std::string qe = input_error_of([&] { read_plot3d_solution(write("cut.q", q), g); });
+  EXPECT_TRUE(contains(qe, "cut.q: block 1: truncated")) << qe;
+  EXPECT_TRUE(contains(qe, "; 8 bytes short of the size its header asks for (expected " + std::to_string(q_size) +
+                               ", found " + std::to_string(q_size - 8) + ")"))
+      << qe;
+  EXPECT_FALSE(contains(qe, "no-iblank")) << qe;
+}
+
 TEST_F(Plot3DBadFile, TruncatedRawSingleBlock) {
   SKIP_WITHOUT_SHARED();
   std::string bytes = test::read_file(data("bluntfinxyz.bin"));
@@ -460,10 +518,15 @@ TEST_F(Plot3DBadFile, RandomBytes) {
 TEST_F(Plot3DBadFile, TrailingGarbage) {
   const std::string good = good_grid_bytes();
   // make_grid has 60 + 12 = 72 nodes: 576 bytes is one float64 per node.
-  std::string few = good + std::string(100, '\xab');
+  // SPEC 2: fewer than one value per node and at most 1% of the file is a
+  // warning; 100 bytes of this 1888-byte file are over 1%, an error.
+  std::string few = good + std::string(12, '\xab');
   const Plot3DReadResult r = read_plot3d_grid(write("few.xyz", few));
   ASSERT_EQ(r.warnings.size(), 1u);
-  EXPECT_TRUE(contains(r.warnings[0], "ignored 100 trailing bytes")) << r.warnings[0];
+  EXPECT_TRUE(contains(r.warnings[0], "ignored 12 trailing bytes")) << r.warnings[0];
+  std::string some = good + std::string(100, '\xab');
+  const std::string over = error_reading_grid(write("some.xyz", some));
+  EXPECT_TRUE(contains(over, "100 trailing bytes after the last block, over 1% of the file's 1888")) << over;
 
   std::string many = good + std::string(576, '\xab');
   const std::string e = error_reading_grid(write("many.xyz", many));
