@@ -53,11 +53,21 @@ struct Candidate {
   int dim = 3;  // 3, or 2 for the layouts tried only to refuse a 2D file
 };
 
-// Numbers of an ASCII file, with where each one starts.
+// Numbers of an ASCII file, with where each one starts; and, for a binary
+// file of Fortran subrecords, the file rewritten as whole records with
+// 8-byte markers (what the walk and the build read instead).
 struct Tokens {
   std::vector<double> values;
   std::vector<int64_t> offsets;
+  std::string joined;
 };
+
+// A binary file of Fortran records in which some record is split into
+// gfortran subrecords (4-byte markers; a negative leading marker: another
+// subrecord follows; a negative trailing one: one came before): the same
+// records whole, each framed by 8-byte markers in the file's byte order.
+// False (and *out untouched) when the file is not such a file.
+bool join_subrecords(const std::string& bytes, std::string* out);
 
 // Values addressed by position: a byte offset in a binary file, a token index
 // in an ASCII one.
@@ -188,7 +198,7 @@ std::tuple<int, int, int64_t> rank(const Plan& p);
 
 // Score every candidate; return the chosen fit or throw the best-explained
 // problem. `name` (the path) prefixes messages, `what` is "grid" or
-// "solution"; ASCII tokens are kept in *tokens_storage.
+// "solution"; ASCII tokens (or joined subrecords) are kept in *tokens_storage.
 Detection detect(const std::string& name, const std::string& bytes, const Plot3DFormatHint& hint,
                  const std::vector<Kind>& kinds, const char* what, Tokens* tokens_storage);
 

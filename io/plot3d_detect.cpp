@@ -48,6 +48,7 @@ bool looks_like_text(const std::string& bytes, int64_t* bad_at) {
 
 Tokens tokenize(const std::string& name, const std::string& text) {
   Tokens t;
+  const int64_t max_values = std::max<int64_t>(int64_t(1) << 24, 16 * int64_t(text.size()));
   size_t i = 0;
   int64_t line = 1;
   std::string buf;
@@ -61,6 +62,26 @@ Tokens tokenize(const std::string& name, const std::string& text) {
     const size_t start = i;
     while (i < text.size() && !std::isspace(static_cast<unsigned char>(text[i])) && text[i] != ',') ++i;
     buf.assign(text, start, i - start);
+    auto not_a_number = [&]() {
+      std::string shown = text.substr(start, std::min<size_t>(i - start, 32));
+      throw InputError(name + ": line " + std::to_string(line) + ": '" + shown + "' is not a number (at byte " +
+                       std::to_string(start) + ")");
+    };
+    // A Fortran repeat count: 3*0.0 is three zeros (list-directed output).
+    int64_t repeat = 1;
+    const size_t star = buf.find('*');
+    if (star != std::string::npos) {
+      const auto rc = std::from_chars(buf.data(), buf.data() + star, repeat);
+      if (rc.ec != std::errc() || rc.ptr != buf.data() + star || star == 0 || repeat < 1 || star + 1 == buf.size())
+        not_a_number();
+      buf.erase(0, star + 1);
+      // Repeats may not make more numbers than a file of this size could
+      // plausibly hold (a damaged count would ask for gigabytes).
+      if (repeat > max_values - int64_t(t.values.size()))
+        throw InputError(name + ": line " + std::to_string(line) + ": repeat count " + std::to_string(repeat) +
+                         " makes more than " + std::to_string(max_values) + " numbers (at byte " +
+                         std::to_string(start) + ")");
+    }
     // Fortran writes 1.5D+03; from_chars takes neither D nor a leading +.
     for (char& ch : buf)
       if (ch == 'd' || ch == 'D') ch = 'e';
@@ -68,13 +89,10 @@ Tokens tokenize(const std::string& name, const std::string& text) {
     if (*first == '+') ++first;
     double v = 0;
     const auto res = std::from_chars(first, buf.data() + buf.size(), v);
-    if (res.ec != std::errc() || res.ptr != buf.data() + buf.size() || first == buf.data() + buf.size()) {
-      std::string shown = text.substr(start, std::min<size_t>(i - start, 32));
-      throw InputError(name + ": line " + std::to_string(line) + ": '" + shown + "' is not a number (at byte " +
-                       std::to_string(start) + ")");
-    }
-    t.values.push_back(v);
-    t.offsets.push_back(int64_t(start));
+    if (res.ec != std::errc() || res.ptr != buf.data() + buf.size() || first == buf.data() + buf.size())
+      not_a_number();
+    t.values.insert(t.values.end(), size_t(repeat), v);
+    t.offsets.insert(t.offsets.end(), size_t(repeat), int64_t(start));
   }
   return t;
 }
@@ -91,9 +109,57 @@ std::string hint_text(const Plot3DFormatHint& h, bool solution) {
   add(h.big_endian, "big", "little");
   add(h.multi_block, "multi", "single");
   add(h.double_precision, "float64", "float32");
+  if (h.record_marker > 0) add(1, h.record_marker == 8 ? "marker8" : "marker4", "");
   if (!solution) add(h.iblank, "iblank", "no-iblank");
   if (solution) add(h.function_file, "function", "q");
   return s.empty() ? "auto" : s;
+}
+
+bool join_subrecords(const std::string& bytes, std::string* out) {
+  const auto* b = reinterpret_cast<const uint8_t*>(bytes.data());
+  const int64_t n = int64_t(bytes.size());
+  for (const bool big : {false, true}) {
+    auto i32 = [&](int64_t at) {
+      uint32_t v = 0;
+      for (int k = 0; k < 4; ++k) v = (v << 8) | b[at + (big ? k : 3 - k)];
+      return int64_t(int32_t(v));
+    };
+    auto put8 = [&](std::string& s, uint64_t v) {
+      for (int k = 0; k < 8; ++k) s.push_back(char((v >> (8 * (big ? 7 - k : k))) & 0xff));
+    };
+    std::string joined;
+    bool split = false, ok = true;
+    int64_t pos = 0;
+    while (ok && pos < n) {
+      std::string record;
+      bool first = true, more = true;
+      while (more) {
+        if (pos + 4 > n) { ok = false; break; }
+        const int64_t lead = i32(pos), len = lead < 0 ? -lead : lead;
+        if (len > n - pos - 8) { ok = false; break; }
+        const int64_t trail = i32(pos + 4 + len);
+        // |trail| == len; trail < 0 exactly when a subrecord came before.
+        if ((trail < 0 ? -trail : trail) != len || (trail < 0) == first) {
+          ok = false;
+          break;
+        }
+        record.append(bytes, size_t(pos + 4), size_t(len));
+        pos += len + 8;
+        more = lead < 0;
+        split = split || more;
+        first = false;
+      }
+      if (!ok) break;
+      put8(joined, record.size());
+      joined += record;
+      put8(joined, record.size());
+    }
+    if (ok && split) {
+      *out = std::move(joined);
+      return true;
+    }
+  }
+  return false;
 }
 
 std::vector<Candidate> enumerate(const Plot3DFormatHint& h, bool ascii, const std::vector<Kind>& kinds) {
@@ -101,9 +167,10 @@ std::vector<Candidate> enumerate(const Plot3DFormatHint& h, bool ascii, const st
   for (int dim : {3, 2}) {
     for (Kind kind : kinds) {
       if (dim == 2 && kind == Kind::Overflow) continue;
-      for (int fortran : {1, 0}) {
+      for (int fortran : {1, 8, 0}) {  // 1: 4-byte markers, 8: 8-byte markers
         if (ascii && fortran) continue;
-        if (!ascii && !allowed(h.fortran_records, fortran)) continue;
+        if (!ascii && !allowed(h.fortran_records, fortran != 0)) continue;
+        if (fortran && h.record_marker > 0 && h.record_marker != (fortran == 8 ? 8 : 4)) continue;
         if (kind == Kind::Overflow && !fortran) continue;
         for (int big : {0, 1}) {
           if (ascii && big) continue;
@@ -120,7 +187,8 @@ std::vector<Candidate> enumerate(const Plot3DFormatHint& h, bool ascii, const st
                 c.kind = kind;
                 c.dim = dim;
                 c.layout.ascii = ascii;
-                c.layout.fortran_records = fortran;
+                c.layout.fortran_records = fortran != 0;
+                c.layout.record_marker = fortran == 8 ? 8 : 4;
                 c.layout.big_endian = big;
                 c.layout.multi_block = multi;
                 c.layout.double_precision = dbl;
@@ -161,7 +229,8 @@ Detection detect(const std::string& name, const std::string& bytes, const Plot3D
   }
   // Pinning a binary-only property (fortran, raw, big, little, float32,
   // float64) says the file is binary.
-  const bool binary_pinned = hint.fortran_records >= 0 || hint.big_endian >= 0 || hint.double_precision >= 0;
+  const bool binary_pinned =
+      hint.fortran_records >= 0 || hint.big_endian >= 0 || hint.double_precision >= 0 || hint.record_marker > 0;
   if (hint.ascii == 0 || (hint.ascii < 0 && binary_pinned)) ascii = false;
 
   Source base;
@@ -173,7 +242,26 @@ Detection detect(const std::string& name, const std::string& bytes, const Plot3D
     if (tokens_storage->values.empty()) throw InputError(name + ": text file holds no numbers");
   }
 
-  const std::vector<Candidate> cands = enumerate(hint, ascii, kinds);
+  // gfortran subrecords (records over 2 GiB, or a smaller
+  // -fmax-subrecord-length): read the records joined, with 8-byte markers.
+  bool joined = false;
+  if (!ascii && hint.fortran_records != 0 && join_subrecords(bytes, &tokens_storage->joined)) {
+    base.bytes = reinterpret_cast<const uint8_t*>(tokens_storage->joined.data());
+    base.nbytes = int64_t(tokens_storage->joined.size());
+    joined = true;
+  }
+  Plot3DFormatHint candidate_hint = hint;
+  if (joined) candidate_hint.record_marker = -1;  // joined records carry 8-byte markers
+  std::vector<Candidate> cands = enumerate(candidate_hint, ascii, kinds);
+  if (joined) {
+    std::vector<Candidate> fortran8;
+    for (Candidate c : cands)
+      if (c.layout.fortran_records && c.layout.record_marker == 8) {
+        c.layout.subrecords = true;
+        fortran8.push_back(c);
+      }
+    cands = std::move(fortran8);
+  }
   Detection best3, best2;
   bool have3 = false, have2 = false;
   // The 3D layout the file is nearest to being cut off from: truncated, and

@@ -30,7 +30,8 @@ class LayoutWalk {
         ri_(src.int_units()),
         rr_(src.real_units()),
         units_(src.unit_name()),
-        per_block_(c.dim + (c.kind == Kind::Function ? 1 : 0)) {
+        per_block_(c.dim + (c.kind == Kind::Function ? 1 : 0)),
+        M_(c.layout.record_marker == 8 ? 8 : 4) {
     p_.cand = c;
   }
 
@@ -46,7 +47,9 @@ class LayoutWalk {
     p_.problem = std::move(msg);
     return false;
   }
-  int64_t marker(int64_t pos) const { return int64_t(int32_t(uint32_t(src_.load(pos, 4)))); }
+  int64_t marker(int64_t pos) const {
+    return M_ == 8 ? int64_t(src_.load(pos, 8)) : int64_t(int32_t(uint32_t(src_.load(pos, 4))));
+  }
 
   bool read_block_count();
   bool locate_dims_header();
@@ -68,6 +71,7 @@ class LayoutWalk {
   const int64_t ri_, rr_;  // units per integer, per real
   const char* const units_;
   const int per_block_;  // header integers per block: dimensions (and nvar)
+  const int64_t M_;      // bytes of a record marker (Fortran)
   Plan p_;
 
   int64_t pos_ = 0;   // the walk's position in the file
@@ -83,10 +87,10 @@ class LayoutWalk {
 bool LayoutWalk::read_block_count() {
   if (!L_.multi_block) return true;
   if (F_) {
-    if (!src_.has(0, 12) || marker(0) != 4 || marker(8) != 4)
+    if (!src_.has(0, 4 + 2 * M_) || marker(0) != 4 || marker(4 + M_) != 4)
       return fail(kImplausible, "no 4-byte block-count record");
-    src_.integer(4, &nb_);
-    pos_ = 12;
+    src_.integer(M_, &nb_);
+    pos_ = 4 + 2 * M_;
   } else {
     if (!src_.has(0, ri_) || !src_.integer(0, &nb_)) return fail(kImplausible, "no block count");
     pos_ = ri_;
@@ -111,19 +115,20 @@ bool LayoutWalk::locate_dims_header() {
   const int too_large = L_.multi_block ? kHeaderTooLarge : kImplausible;
   if (F_) {
     const int bad_marker = L_.multi_block ? kHeaderMarker : kImplausible;
-    if (!src_.has(pos_, 4)) return fail(too_large, header_too_large(pos_ + header_bytes + 8));
+    if (!src_.has(pos_, M_)) return fail(too_large, header_too_large(pos_ + header_bytes + 2 * M_));
     const int64_t m = marker(pos_);
     if (m != header_bytes)
       return fail(bad_marker, "header says " + std::to_string(nb_) + " blocks (" + std::to_string(header_bytes) +
                                   " bytes of dimensions), but the dimension record marker says " +
                                   std::to_string(m) + " bytes" + at_byte(src_, pos_));
-    if (!src_.has(pos_ + 4, header_bytes + 4)) return fail(too_large, header_too_large(pos_ + header_bytes + 8));
-    if (marker(pos_ + 4 + header_bytes) != header_bytes)
+    if (!src_.has(pos_ + M_, header_bytes + M_))
+      return fail(too_large, header_too_large(pos_ + header_bytes + 2 * M_));
+    if (marker(pos_ + M_ + header_bytes) != header_bytes)
       return fail(bad_marker, "dimension record end marker says " +
-                                  std::to_string(marker(pos_ + 4 + header_bytes)) + ", expected " +
-                                  std::to_string(header_bytes) + at_byte(src_, pos_ + 4 + header_bytes));
-    body_ = pos_ + 4;
-    pos_ += header_bytes + 8;
+                                  std::to_string(marker(pos_ + M_ + header_bytes)) + ", expected " +
+                                  std::to_string(header_bytes) + at_byte(src_, pos_ + M_ + header_bytes));
+    body_ = pos_ + M_;
+    pos_ += header_bytes + 2 * M_;
     p_.trust = 2;
   } else {
     if (!src_.has(pos_, header_len)) return fail(too_large, header_too_large(pos_ + header_len));
@@ -213,7 +218,7 @@ bool LayoutWalk::compute_block_sizes() {
     block_len_[size_t(b)] = len;
     p_.total_nodes = total;
     const int64_t framing =
-        (F_ ? 8 : 0) + (c_.kind == Kind::Q || c_.kind == Kind::Overflow ? 4 * rr_ + (F_ ? 8 : 0) : 0);
+        (F_ ? 2 * M_ : 0) + (c_.kind == Kind::Q || c_.kind == Kind::Overflow ? 4 * rr_ + (F_ ? 2 * M_ : 0) : 0);
     if (!add64(claimed_end, len, &claimed_end) || !add64(claimed_end, framing, &claimed_end))
       return fail(kOverflow, "header says " + std::to_string(nb_) +
                                  " blocks whose total size overflows 64-bit arithmetic" + at_byte(src_, body_));
@@ -240,7 +245,7 @@ bool LayoutWalk::truncated_data(int64_t b, int64_t data_start) {
 // body_len is null for the data record, whose truncation counts nodes.
 bool LayoutWalk::read_record(int64_t b, int64_t expected, bool at_least, int64_t* body_pos, int64_t* body_len,
                              const char* what) {
-  if (!src_.has(pos_, 4))
+  if (!src_.has(pos_, M_))
     return fail(truncated_score_, block_prefix(b) + "truncated: file ends before its " + what + " record" +
                                      at_byte(src_, pos_));
   const int64_t m = marker(pos_);
@@ -248,21 +253,21 @@ bool LayoutWalk::read_record(int64_t b, int64_t expected, bool at_least, int64_t
     return fail(kDataMarker, block_prefix(b) + what + " record marker says " + std::to_string(m) +
                                  " bytes, layout needs " + (at_least ? "at least " : "") + std::to_string(expected) +
                                  at_byte(src_, pos_));
-  if (!src_.has(pos_ + 4, m)) {
-    if (body_len == nullptr) return truncated_data(b, pos_ + 4);
+  if (!src_.has(pos_ + M_, m)) {
+    if (body_len == nullptr) return truncated_data(b, pos_ + M_);
     return fail(truncated_score_, block_prefix(b) + "truncated: file ends inside its " + what + " record" +
-                                     at_byte(src_, pos_ + 4));
+                                     at_byte(src_, pos_ + M_));
   }
-  if (!src_.has(pos_ + 4 + m, 4))
+  if (!src_.has(pos_ + M_ + m, M_))
     return fail(truncated_score_, block_prefix(b) + "truncated: file ends before the end marker of its " + what +
-                                     " record" + at_byte(src_, pos_ + 4 + m));
-  if (marker(pos_ + 4 + m) != m)
+                                     " record" + at_byte(src_, pos_ + M_ + m));
+  if (marker(pos_ + M_ + m) != m)
     return fail(kEndMarker, block_prefix(b) + what + " record end marker says " +
-                                std::to_string(marker(pos_ + 4 + m)) + ", its start marker " + std::to_string(m) +
-                                at_byte(src_, pos_ + 4 + m));
-  *body_pos = pos_ + 4;
+                                std::to_string(marker(pos_ + M_ + m)) + ", its start marker " + std::to_string(m) +
+                                at_byte(src_, pos_ + M_ + m));
+  *body_pos = pos_ + M_;
   if (body_len) *body_len = m;
-  pos_ += m + 8;
+  pos_ += m + 2 * M_;
   return true;
 }
 
@@ -380,7 +385,9 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 std::string Plot3DLayout::describe() const {
   std::string s = ascii ? "ASCII" : "binary";
   if (!ascii) {
-    s += fortran_records ? ", Fortran records" : ", raw";
+    s += fortran_records ? (subrecords ? ", Fortran records in subrecords"
+                                       : record_marker == 8 ? ", Fortran records (8-byte markers)" : ", Fortran records")
+                         : ", raw";
     s += big_endian ? ", big-endian" : ", little-endian";
   }
   s += multi_block ? ", multi-block" : ", single-block";
@@ -418,6 +425,8 @@ Plot3DFormatHint Plot3DFormatHint::parse(const std::string& format) {
     else if (t == "float32") set(&h.double_precision, 0, t);
     else if (t == "iblank") set(&h.iblank, 1, t);
     else if (t == "no-iblank") set(&h.iblank, 0, t);
+    else if (t == "marker4") set(&h.record_marker, 4, t);
+    else if (t == "marker8") set(&h.record_marker, 8, t);
     else if (t == "function") set(&h.function_file, 1, t);
     else if (t == "q") set(&h.function_file, 0, t);
     else

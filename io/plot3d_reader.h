@@ -12,7 +12,9 @@ namespace gridlight {
 // format string or found by detection.
 struct Plot3DLayout {
   bool ascii = false;
-  bool fortran_records = false;  // binary only: 4-byte record markers
+  bool fortran_records = false;  // binary only: record markers
+  int record_marker = 4;         // Fortran records: 4-byte markers, or 8 (gfortran -frecord-marker=8, old Cray)
+  bool subrecords = false;       // Fortran records split into subrecords (gfortran's records over 2 GiB)
   bool big_endian = false;       // binary only
   bool multi_block = false;      // block count first
   bool double_precision = false; // 64-bit reals (binary only)
@@ -22,12 +24,13 @@ struct Plot3DLayout {
 
 // A format string is "auto" or comma-separated tokens, each pinning one
 // property, the rest detected: ascii|binary, fortran|raw, big|little,
-// multi|single, float32|float64, iblank|no-iblank, and for solution files
-// q|function. Unknown tokens are an InputError naming the token.
+// multi|single, float32|float64, iblank|no-iblank, marker4|marker8 (the
+// Fortran record markers' size), and for solution files q|function. Unknown tokens are an InputError naming the token.
 struct Plot3DFormatHint {
   // -1 unknown (detect), 0 false, 1 true
   int ascii = -1, fortran_records = -1, big_endian = -1, multi_block = -1,
       double_precision = -1, iblank = -1, function_file = -1;
+  int record_marker = -1;  // -1 detect, else 4 or 8
   static Plot3DFormatHint parse(const std::string& format);
 };
 

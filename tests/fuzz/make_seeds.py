@@ -88,6 +88,22 @@ put('plot3d_grid', 'raw_be_multi.xyz', grid_file(two, e='>', fortran=False))
 put('plot3d_grid', 'fortran8_le_multi.xyz', b''.join([rec(struct.pack('<i', 1), marker=8),
     rec(struct.pack('<3i', 2, 2, 2), marker=8), rec(struct.pack('<24f', *sum(grid_values((2, 2, 2)), [])), marker=8)]))
 put('plot3d_grid', 'ascii_multi.xyz', ascii_grid(two))
+def subrecords(data, sub, e='<'):
+    """gfortran subrecords: records of a 4-byte-marker file split at `sub` bytes."""
+    out, pos = b'', 0
+    while pos + 8 <= len(data):
+        n = struct.unpack(e + 'i', data[pos:pos + 4])[0]
+        rec_bytes, at = data[pos + 4:pos + 4 + n], 0
+        while True:
+            part = rec_bytes[at:at + sub]
+            first, last = at == 0, at + len(part) == len(rec_bytes)
+            out += struct.pack(e + 'i', len(part) if last else -len(part)) + part + struct.pack(e + 'i', len(part) if first else -len(part))
+            at += len(part)
+            if at >= len(rec_bytes):
+                break
+        pos += n + 8
+    return out
+put('plot3d_grid', 'subrecords_le_multi.xyz', subrecords(grid_file(two), 16))
 put('plot3d_grid', 'ascii_repeat_dexp.xyz', '1\n2 2 2\n4*0.0 4*1.0D0 0 0 1.D0 1.d0 0 0 1 1 4*0.0 4*1.0E+00\n')
 put('plot3d_grid', 'grid_2d.xyz', rec(struct.pack('<i', 1)) + rec(struct.pack('<2i', 2, 2)) + rec(struct.pack('<8f', 0, 1, 0, 1, 0, 0, 1, 1)))
 # Grid + Q, grid + function file.

@@ -823,3 +823,128 @@ TEST(ScalarDerived, UnknownNameListsValidOnes) {
 
 }  // namespace
 }  // namespace gridlight
+
+// --- Plot3D variants (issue 11): 8-byte record markers, gfortran
+// subrecords, ASCII repeat counts and D exponents, each detected by itself.
+namespace gridlight {
+namespace {
+
+// The records of a file with 4-byte little-endian markers.
+std::vector<std::string> records_of(const std::string& bytes) {
+  std::vector<std::string> out;
+  size_t pos = 0;
+  while (pos + 8 <= bytes.size()) {
+    uint32_t n = 0;
+    std::memcpy(&n, bytes.data() + pos, 4);
+    out.push_back(bytes.substr(pos + 4, n));
+    pos += n + 8;
+  }
+  return out;
+}
+
+// The records written again: with 8-byte markers, or split into gfortran
+// subrecords of at most `sub` bytes (4-byte markers, the signs marking
+// continuation).
+std::string with_markers8(const std::vector<std::string>& records) {
+  std::string out;
+  for (const std::string& r : records) {
+    const uint64_t n = r.size();
+    out.append(reinterpret_cast<const char*>(&n), 8).append(r).append(reinterpret_cast<const char*>(&n), 8);
+  }
+  return out;
+}
+std::string in_subrecords(const std::vector<std::string>& records, size_t sub) {
+  std::string out;
+  for (const std::string& r : records) {
+    size_t at = 0;
+    do {
+      const size_t len = std::min(sub, r.size() - at);
+      const bool first = at == 0, last = at + len == r.size();
+      const int32_t lead = last ? int32_t(len) : -int32_t(len), trail = first ? int32_t(len) : -int32_t(len);
+      out.append(reinterpret_cast<const char*>(&lead), 4).append(r, at, len).append(reinterpret_cast<const char*>(&trail), 4);
+      at += len;
+    } while (at < r.size());
+  }
+  return out;
+}
+
+void expect_same_grid(const StructuredGrid& a, const StructuredGrid& b) {
+  ASSERT_EQ(a.blocks.size(), b.blocks.size());
+  for (size_t k = 0; k < a.blocks.size(); ++k) {
+    EXPECT_EQ(a.blocks[k].x, b.blocks[k].x);
+    EXPECT_EQ(a.blocks[k].y, b.blocks[k].y);
+    EXPECT_EQ(a.blocks[k].z, b.blocks[k].z);
+    EXPECT_EQ(a.blocks[k].iblank, b.blocks[k].iblank);
+  }
+}
+
+class Plot3DVariants : public ::testing::Test {
+ protected:
+  std::string dir = test::temp_dir();
+  std::string write(const std::string& name, const std::string& bytes) {
+    test::write_file(dir + "/" + name, bytes);
+    return dir + "/" + name;
+  }
+};
+
+TEST_F(Plot3DVariants, EightByteRecordMarkersAreDetected) {
+  const StructuredGrid g = make_grid(true);
+  write_plot3d_grid(dir + "/four.xyz", g);
+  write_plot3d_q(dir + "/four.q", g, make_q(g));
+  const Plot3DReadResult four = read_plot3d_grid(dir + "/four.xyz");
+  const Plot3DReadResult eight =
+      read_plot3d_grid(write("eight.xyz", with_markers8(records_of(test::read_file(dir + "/four.xyz")))));
+  EXPECT_EQ(eight.layout.describe(), "binary, Fortran records (8-byte markers), little-endian, multi-block, float64, iblank");
+  expect_same_grid(four.grid, eight.grid);
+  const SolutionReadResult q8 =
+      read_plot3d_solution(write("eight.q", with_markers8(records_of(test::read_file(dir + "/four.q")))), eight.grid);
+  const SolutionReadResult q4 = read_plot3d_solution(dir + "/four.q", four.grid);
+  EXPECT_EQ(q8.layout.record_marker, 8);
+  ASSERT_EQ(q8.solution.blocks.size(), 2u);
+  EXPECT_EQ(q8.solution.blocks[1].vars, q4.solution.blocks[1].vars);
+  EXPECT_EQ(q8.solution.blocks[1].freestream, q4.solution.blocks[1].freestream);
+  // Pinned: marker4 refuses the 8-byte file, marker8 reads it.
+  EXPECT_FALSE(error_reading_grid(dir + "/eight.xyz", Plot3DFormatHint::parse("marker4")).empty());
+  EXPECT_EQ(read_plot3d_grid(dir + "/eight.xyz", Plot3DFormatHint::parse("marker8")).layout.record_marker, 8);
+}
+
+TEST_F(Plot3DVariants, GfortranSubrecordsAreJoined) {
+  // gfortran splits records over 2 GiB - 9 bytes into subrecords; the
+  // convention is the same at any length (-fmax-subrecord-length=16 here).
+  const StructuredGrid g = make_grid(true);
+  write_plot3d_grid(dir + "/whole.xyz", g);
+  write_plot3d_q(dir + "/whole.q", g, make_q(g));
+  const std::string split = in_subrecords(records_of(test::read_file(dir + "/whole.xyz")), 16);
+  const Plot3DReadResult r = read_plot3d_grid(write("split.xyz", split));
+  EXPECT_TRUE(r.layout.subrecords);
+  EXPECT_NE(r.layout.describe().find("Fortran records in subrecords"), std::string::npos) << r.layout.describe();
+  expect_same_grid(read_plot3d_grid(dir + "/whole.xyz").grid, r.grid);
+  const SolutionReadResult q =
+      read_plot3d_solution(write("split.q", in_subrecords(records_of(test::read_file(dir + "/whole.q")), 24)), r.grid);
+  EXPECT_EQ(q.solution.blocks[0].vars, read_plot3d_solution(dir + "/whole.q", r.grid).solution.blocks[0].vars);
+  // A continuation whose trailing marker lacks its sign is not gfortran's:
+  // the file is refused, not misread.
+  std::string bad = split;
+  // The 24 bytes of dimensions are a 16-byte and an 8-byte subrecord after
+  // the 12-byte block-count record; the second's trailer (-8) is at 48.
+  const int32_t wrong = 8;
+  const size_t second_trailer = 12 + (4 + 16 + 4) + 4 + 8;
+  std::memcpy(&bad[second_trailer], &wrong, 4);
+  EXPECT_FALSE(error_reading_grid(write("bad.xyz", bad)).empty());
+}
+
+TEST_F(Plot3DVariants, AsciiRepeatCountsAndDExponentsRead) {
+  const std::string plain = "1\n2 2 2\n0 1 0 1 0 1 0 1\n0 0 1 1 0 0 1 1\n0 0 0 0 2.5 2.5 2.5 2.5\n";
+  const std::string fortran = "1\n2 2 2\n0 1.0D0 0 1 0 1 0 1\n2*0 2*1.D0 2*0 2*1\n4*0.0 4*0.25d+01\n";
+  expect_same_grid(read_plot3d_grid(write("plain.xyz", plain)).grid, read_plot3d_grid(write("f.xyz", fortran)).grid);
+  for (const char* bad : {"0*1", "*1", "3*", "x*1", "-2*1", "2*1*1"}) {
+    const std::string text = std::string("1\n2 2 2\n") + bad + " 1 0 1 0 1 0 1\n0 0 1 1 0 0 1 1\n0 0 0 0 1 1 1 1\n";
+    const std::string e = error_reading_grid(write("bad.xyz", text));
+    EXPECT_NE(e.find("line 3: '" + std::string(bad) + "' is not a number"), std::string::npos) << bad << ": " << e;
+  }
+  const std::string e = error_reading_grid(write("huge.xyz", "1\n2 2 2\n999999999999*1\n"));
+  EXPECT_NE(e.find("repeat count 999999999999 makes more than"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace gridlight
