@@ -1,8 +1,12 @@
+
 #include "cli.h"
+
+#include "gridlight/error.h"
 
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 
 namespace gridlight::cli {
@@ -70,9 +74,32 @@ DeviceOptions device_options(int device) {
   return d;
 }
 
+namespace {
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_interrupt(int sig) {
+  g_signal = sig;
+  std::signal(sig, SIG_DFL);  // a second one ends the process at once
+}
+}  // namespace
+
+void install_interrupt_handlers() {
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+}
+
+int interrupt_signal() { return int(g_signal); }
+
+void check_interrupt() {
+  if (g_signal) throw Cancelled();
+}
+
 Progress::Progress(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO)) {}
 
 bool Progress::operator()(double f) {
+  if (g_signal) {
+    if (enabled_ && last_ >= 0) std::fprintf(stderr, "\n");
+    return false;
+  }
   if (!enabled_) return true;
   const int pct = int(f * 100);
   if (pct == last_) return true;

@@ -52,7 +52,17 @@ Environment read_environment(const Getenv& getenv = [](const char* name) { retur
 // The environment's device options with --device applied (device < 0: not given).
 DeviceOptions device_options(int device);
 
-// Percentage on stderr when it is a terminal; quiet otherwise.
+// SIGINT and SIGTERM: the first sets a flag that every Progress (and the
+// --tf loop) reads, so that the work at hand is cancelled within a tile
+// batch; the second gets the default action. interrupt_signal() is the
+// signal caught (0: none).
+void install_interrupt_handlers();
+int interrupt_signal();
+// Throws Cancelled when a signal was caught.
+void check_interrupt();
+
+// Percentage on stderr when it is a terminal; quiet otherwise. Returns
+// false (cancelling the frame) once SIGINT or SIGTERM was caught.
 class Progress {
  public:
   explicit Progress(bool enabled);

@@ -1,5 +1,6 @@
 // gridlight: the command-line tool. One file per command (cli/*_command.cpp);
 // only this file decides exit codes.
+#include <csignal>
 #include <iostream>
 #include <new>
 
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = args[0];
   args.erase(args.begin());
+  install_interrupt_handlers();
   try {
     if (cmd == "render") return render_command(args);
     if (cmd == "info") return info_command(args);
@@ -64,6 +66,11 @@ int main(int argc, char** argv) {
       return kOk;
     }
     throw UsageError("unknown command '" + cmd + "' (try gridlight --help)");
+  } catch (const Cancelled&) {
+    const int sig = interrupt_signal();
+    std::cerr << "gridlight: interrupted by " << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
+              << "; stopped, nothing more written\n";
+    return 128 + (sig ? sig : SIGINT);
   } catch (const UsageError& e) {
     std::cerr << "gridlight: " << e.what() << "\n";
     return kUsageError;

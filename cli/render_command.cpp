@@ -131,6 +131,7 @@ int render_transfer_functions(const RenderArgs& a, const Scene& scene, const Sce
   if (!a.quiet && !first.stats.lists_kept) std::cerr << "note: " << first.stats.two_phase_note() << "\n";
   if (a.stats) info << first.stats.to_text();
   for (size_t i = 0; i < specs.size(); ++i) {
+    check_interrupt();  // images already written stay: each is whole
     renderer.set_transfer_function(specs[i]);
     const RenderResult r = renderer.recomposite();
     if (a.stats)

@@ -1,5 +1,7 @@
 #include "host/render_tiles.h"
 
+#include <chrono>
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -139,17 +141,31 @@ void TileRenderer<Real>::run_batches(TilePass pass, const TileInputs& in, Device
            scratch_.buffer(), in.image->rgba, in.image->z, in.image->n, need_, tile_stats_, work_,
            lists ? *in.sample_counts : dummy_, lists ? *in.sample_offsets : dummy_, store, in.tf->knots(),
            in.tf->knot_grid());
-  // Batches only to report progress; scheduling inside a batch is dynamic.
-  const size_t batches = progress && n_tasks > 256 ? 20 : 1;
-  for (size_t bi = 0; bi < batches; ++bi) {
-    const size_t lo = n_tasks * bi / batches, hi = n_tasks * (bi + 1) / batches;
+  // Batches only to report progress and to let a cancel land: sized to
+  // take about a quarter of a second each (from the time per task so far),
+  // so that a long frame answers a cancel within a second. Scheduling
+  // inside a batch is dynamic; the image does not depend on the batches.
+  if (!progress || n_tasks <= 256) {
     next_.fill(q_, 0, "task counter");
-    set_arg(k, 6, cl_uint(lo), kn);
-    set_arg(k, 7, cl_uint(hi), kn);
+    set_arg(k, 6, cl_uint(0), kn);
+    set_arg(k, 7, cl_uint(n_tasks), kn);
     run_1d(q_, k, size_t(groups_) * L, L, kn);
-    if (batches > 1) {
+  } else {
+    using Clock = std::chrono::steady_clock;
+    size_t lo = 0, step = std::max<size_t>(2 * size_t(groups_), 1);  // a first, short batch measures
+    while (lo < n_tasks) {
+      const size_t hi = std::min(n_tasks, lo + step);
+      const auto t0 = Clock::now();
+      next_.fill(q_, 0, "task counter");
+      set_arg(k, 6, cl_uint(lo), kn);
+      set_arg(k, 7, cl_uint(hi), kn);
+      run_1d(q_, k, size_t(groups_) * L, L, kn);
       q_.finish(kn);
+      const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
       if (!progress(0.1 + 0.9 * double(hi) / double(n_tasks))) throw Cancelled();
+      const double per_task = seconds / double(hi - lo);
+      step = per_task > 0 ? std::max<size_t>(1, size_t(0.25 / per_task)) : n_tasks;
+      lo = hi;
     }
   }
   q_.finish(kn);

@@ -264,7 +264,10 @@ class RendererImpl : public RendererBase {
     st.list_bytes = st.intersections * KeptLists<Real>::hit_bytes();
     st.budget_bytes = lists_.budget();
     if (!lists_.allocate(st.intersections)) return result;
-    tiles_.run(TilePass::StoreLists, tile_inputs(), nullptr);
+    // The store pass answers a cancel too (its batches report nothing new).
+    ProgressFn cancel_only = nullptr;
+    if (progress) cancel_only = [&progress](double) { return progress(1.0); };
+    tiles_.run(TilePass::StoreLists, tile_inputs(), cancel_only);
     lists_.mark_kept();
     st.lists_kept = true;
     st.t_two_phase_store = ms_since(t);

@@ -10,10 +10,11 @@ packages=(
   libpugixml-dev libcgns-dev libassimp-dev libboost-dev
   libgtest-dev libbenchmark-dev
 )
-# The browser test (tools/setup.sh test) also needs Debian's chromium and
-# Node.js with npm; the demo does not.
+# The tests (tools/setup.sh test) also need Debian's chromium and Node.js
+# with npm for the browser test, and clang with its libFuzzer runtime for the
+# fuzz targets; the demo needs neither (GRIDLIGHT_BROWSER=0).
 if [ "${GRIDLIGHT_BROWSER:-1}" = 1 ]; then
-  packages+=(chromium)
+  packages+=(chromium clang libclang-rt-14-dev)
   command -v npm >/dev/null || packages+=(nodejs npm)
 fi
 missing=()

@@ -3,7 +3,14 @@
 // input leaves no output file behind, and the images it writes.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
 #include <cstring>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <array>
@@ -538,3 +545,82 @@ TEST(CliRender, ColormapAndScalarOptionsApplyToASceneFile) {
   ASSERT_EQ(b.code, 0) << b.describe();
   EXPECT_TRUE(same_rgba(read_exr(dir + "/a.exr"), read_exr(dir + "/b.exr")));
 }
+
+// ---------------------------------------------------------------------------
+// SIGINT and SIGTERM (issue 11): a long render, or a --tf sweep, stops soon
+// after the signal (within a second here; the tile batches are sized to a
+// quarter of a second), exits 128 + the signal, and leaves no file behind.
+namespace gridlight::test {
+namespace {
+
+struct Interrupted {
+  int status = -1;
+  double seconds_after_signal = -1;
+};
+
+Interrupted interrupt_after(const std::vector<std::string>& args, int sig, double seconds, const std::string& dir) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string log = dir + "/../stderr.txt";
+    FILE* f = std::freopen(log.c_str(), "w", stderr);
+    (void)f;
+    std::vector<char*> argv;
+    static std::string bin = GRIDLIGHT_BINARY;
+    argv.push_back(bin.data());
+    std::vector<std::string> copy = args;
+    for (std::string& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(bin.c_str(), argv.data());
+    _exit(127);
+  }
+  Interrupted r;
+  std::this_thread::sleep_for(std::chrono::milliseconds(int64_t(seconds * 1000)));
+  int status = 0;
+  if (waitpid(pid, &status, WNOHANG) == pid) return r;  // ended before the signal: the test is too short
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(pid, sig);
+  for (int k = 0; k < 600; ++k) {
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      r.status = status;
+      r.seconds_after_signal = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return r;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return r;
+}
+
+TEST(CliSignals, SigintAndSigtermStopALongRenderAndASweepLeavingNoFiles) {
+  const std::vector<std::string> slow = {"--set", "image.width=1500", "--set", "image.height=1500", "--set",
+                                         "image.samples_per_pixel=16", "--set", "render.optical_model=exact"};
+  struct Case {
+    int sig;
+    bool sweep;
+  };
+  for (const Case c : {Case{SIGINT, false}, Case{SIGTERM, false}, Case{SIGINT, true}}) {
+    const std::string base = temp_dir();
+    const std::string dir = base + "/out";
+    fs::create_directories(dir);
+    std::vector<std::string> args = {"render", "demo", "-o", dir + "/a.exr", "--png", dir + "/a.png",
+                                     "--stats-json", dir + "/s.json", "-q"};
+    if (c.sweep) {
+      write_file(base + "/t0.json", R"({"opacity": [[0, 0], [1, 0.4]]})");
+      write_file(base + "/t1.json", R"({"opacity": [[0, 0.1], [1, 0.2]]})");
+      args = {"render", "demo", "-o", dir + "/t_%d.exr", "--tf", base + "/t0.json", "--tf", base + "/t1.json", "-q"};
+    }
+    args.insert(args.end(), slow.begin(), slow.end());
+    const Interrupted r = interrupt_after(args, c.sig, 2.0, dir);
+    ASSERT_GE(r.seconds_after_signal, 0) << "the render ended before the signal, or did not stop within 30 s";
+    EXPECT_LT(r.seconds_after_signal, 1.5) << "stopped " << r.seconds_after_signal << " s after the signal";
+    ASSERT_TRUE(WIFEXITED(r.status)) << "killed instead of exiting";
+    EXPECT_EQ(WEXITSTATUS(r.status), 128 + c.sig);
+    EXPECT_TRUE(dir_entries(dir).empty()) << "left " << *dir_entries(dir).begin();
+    const std::string err = read_file(base + "/stderr.txt");
+    EXPECT_TRUE(contains(err, c.sig == SIGINT ? "interrupted by SIGINT" : "interrupted by SIGTERM")) << err;
+  }
+}
+
+}  // namespace
+}  // namespace gridlight::test
