@@ -56,6 +56,10 @@ Environment read_environment(const Getenv& getenv) {
   }
   if (const char* v = value("GRIDLIGHT_CL_OPTIONS")) env.device.build_options = v;
   if (const char* v = value("GRIDLIGHT_WORKERS")) env.render.workers = uint32_t(parse_count("GRIDLIGHT_WORKERS", v, 1, 65536));
+  if (const char* v = value("GRIDLIGHT_TEST_FAIL_ENQUEUE")) {
+    env.device.fail_enqueue_at = uint64_t(parse_count("GRIDLIGHT_TEST_FAIL_ENQUEUE", v, 1, 1L << 40));
+    env.device.fail_enqueue_source = "GRIDLIGHT_TEST_FAIL_ENQUEUE";
+  }
   if (const char* v = value("GRIDLIGHT_EXACT_QUADRATURE")) {
     const long q = parse_count("GRIDLIGHT_EXACT_QUADRATURE", v, 2, 8);
     if (q != 2 && q != 4 && q != 8)

@@ -43,6 +43,7 @@ long parse_count(const std::string& what, const std::string& value, long lo, lon
 //   GRIDLIGHT_CL_OPTIONS=...        extra OpenCL build options (experiments)
 //   GRIDLIGHT_WORKERS=N             persistent work-groups that take tiles
 //   GRIDLIGHT_EXACT_QUADRATURE=2|4|8  Gauss points of the exact model
+//   GRIDLIGHT_TEST_FAIL_ENQUEUE=N   test hook: the Nth OpenCL enqueue fails
 struct Environment {
   DeviceOptions device;
   RenderOptions render;

@@ -110,7 +110,7 @@ std::vector<DeviceInfo> list_devices() {
   return out;
 }
 
-ClRuntime::ClRuntime(const DeviceOptions& options) : options_(options) {
+ClRuntime::ClRuntime(const DeviceOptions& options) : options_(options), fail_enqueue_at_(options.fail_enqueue_at) {
   std::vector<Found> all = find_all();
   if (all.empty())
     throw DeviceError(
@@ -197,8 +197,22 @@ uint64_t kernel_local_memory(ClRuntime& rt, const cl::Kernel& kernel, const char
   return uint64_t(bytes);
 }
 
+void ClRuntime::count_enqueue(const char* call, const std::string& what) {
+  const uint64_t at = fail_enqueue_at_.load();
+  const uint64_t n = ++enqueues_;
+  if (at != 0 && n == at)
+    cl_check(CL_OUT_OF_RESOURCES, call,
+             what + " [failure injected at enqueue " + std::to_string(n) + " by " + options_.fail_enqueue_source + "]");
+}
+
+void ClRuntime::set_fail_enqueue_at(uint64_t n) {
+  enqueues_ = 0;
+  fail_enqueue_at_ = n;
+}
+
 void run_1d(ClQueue& q, cl::Kernel& kernel, size_t global, size_t local, const char* kernel_name) {
   if (global == 0) return;
+  q.runtime().count_enqueue("clEnqueueNDRangeKernel", kernel_name);
   if (local > 0) global = (global + local - 1) / local * local;
   cl_check(q.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global),
                                           local > 0 ? cl::NDRange(local) : cl::NullRange),

@@ -2,6 +2,7 @@
 // The OpenCL layer: device discovery and choice, program builds from the
 // embedded kernels (cached per device, thread-safe), command queues, one
 // error check for every call, and typed buffers.
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <mutex>
@@ -43,6 +44,13 @@ class ClRuntime {
   // Throws DeviceError when a buffer of `bytes` cannot fit the device.
   void check_alloc(uint64_t bytes, const std::string& what) const;
 
+  // Every enqueue (transfer or launch) calls this first: the test hook of
+  // DeviceOptions::fail_enqueue_at fails the Nth one. set_fail_enqueue_at
+  // (tests) sets N again and restarts the count.
+  void count_enqueue(const char* call, const std::string& what);
+  void set_fail_enqueue_at(uint64_t n);
+  uint64_t enqueues() const { return enqueues_.load(); }
+
  private:
   DeviceOptions options_;
   DeviceInfo info_;
@@ -51,6 +59,8 @@ class ClRuntime {
   cl::Context context_;
   std::mutex programs_mutex_;
   std::map<std::string, cl::Program> programs_;
+  std::atomic<uint64_t> enqueues_{0};
+  std::atomic<uint64_t> fail_enqueue_at_{0};
 };
 
 // An in-order command queue on a runtime: every transfer and launch goes
@@ -89,6 +99,7 @@ class DeviceBuffer {
     if (!host.empty()) upload(q, host, what);
   }
   void upload(ClQueue& q, const std::vector<T>& host, const std::string& what) {
+    q.runtime().count_enqueue("clEnqueueWriteBuffer", what);
     cl_check(q.queue().enqueueWriteBuffer(buffer_, CL_TRUE, 0, std::min(host.size(), count_) * sizeof(T), host.data()),
              "clEnqueueWriteBuffer", what);
   }
@@ -96,17 +107,20 @@ class DeviceBuffer {
   void upload_at(ClQueue& q, const std::vector<T>& host, size_t first, const std::string& what) {
     if (host.empty()) return;
     if (first + host.size() > count_) cl_check(CL_INVALID_VALUE, "clEnqueueWriteBuffer (past the end)", what);
+    q.runtime().count_enqueue("clEnqueueWriteBuffer", what);
     cl_check(q.queue().enqueueWriteBuffer(buffer_, CL_TRUE, first * sizeof(T), host.size() * sizeof(T), host.data()),
              "clEnqueueWriteBuffer", what);
   }
   std::vector<T> download(ClQueue& q, const std::string& what) const {
     std::vector<T> host(count_);
+    if (count_) q.runtime().count_enqueue("clEnqueueReadBuffer", what);
     if (count_)
       cl_check(q.queue().enqueueReadBuffer(buffer_, CL_TRUE, 0, count_ * sizeof(T), host.data()),
                "clEnqueueReadBuffer", what);
     return host;
   }
   void fill(ClQueue& q, const T& value, const std::string& what) {
+    if (count_) q.runtime().count_enqueue("clEnqueueFillBuffer", what);
     if (count_)
       cl_check(q.queue().enqueueFillBuffer(buffer_, value, 0, count_ * sizeof(T)), "clEnqueueFillBuffer", what);
   }

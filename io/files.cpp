@@ -43,6 +43,10 @@ void write_file_atomically(const std::string& path, const std::function<void(con
   if (!parent.empty() && !fs::is_directory(parent, ec))
     throw InputError(path + ": cannot write: directory '" + parent.string() + "' does not exist");
   if (fs::is_directory(path, ec)) throw InputError(path + ": cannot write: it is a directory");
+  // A device, pipe or socket cannot take a rename (and /dev/full would
+  // only fail later): gridlight writes regular files.
+  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec))
+    throw InputError(path + ": cannot write: it is not a regular file (a device, pipe or socket); give a file path");
   const std::string tmp = path + ".tmp-" + std::to_string(getpid());
   try {
     write(tmp);

@@ -35,6 +35,11 @@ struct DeviceOptions {
   std::string memory_cap_source = "memory cap";
   // Added to every kernel build (experiments, e.g. -DGL_EXPERIMENT_...).
   std::string build_options;
+  // Test hook: when non-zero, the Nth transfer or kernel launch enqueued on
+  // this device (counted from 1 over all its queues) fails as an OpenCL
+  // CL_OUT_OF_RESOURCES would, so that the failure paths can be tested.
+  uint64_t fail_enqueue_at = 0;
+  std::string fail_enqueue_source = "fail_enqueue_at";
 };
 
 class ClRuntime;  // the OpenCL layer (host/cl_runtime.h)

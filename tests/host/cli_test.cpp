@@ -624,3 +624,66 @@ TEST(CliSignals, SigintAndSigtermStopALongRenderAndASweepLeavingNoFiles) {
 
 }  // namespace
 }  // namespace gridlight::test
+
+namespace gridlight::test {
+namespace {
+
+// Issue 11: an OpenCL call failing mid-frame, through the CLI's mapping of
+// the device test hook: exit 3 with the call named, no file written.
+TEST(CliFaults, AnEnqueueFailingMidFrameIsADeviceErrorAndWritesNothing) {
+  for (const char* n : {"1", "12", "40"}) {
+    const std::string dir = temp_dir();
+    CliResult r = run_gridlight({"render", "demo", "-o", dir + "/a.exr", "--png", dir + "/a.png", "--set",
+                                 "image.width=64", "--set", "image.height=48"},
+                                {std::string("GRIDLIGHT_TEST_FAIL_ENQUEUE=") + n});
+    EXPECT_EQ(r.code, 3) << r.describe();
+    EXPECT_TRUE(contains(r.err, std::string("[failure injected at enqueue ") + n + " by GRIDLIGHT_TEST_FAIL_ENQUEUE]"))
+        << r.describe();
+    EXPECT_TRUE(dir_entries(dir).empty()) << r.describe();
+  }
+  CliResult bad = run_gridlight({"render", "demo", "-o", "/tmp/x.exr"}, {"GRIDLIGHT_TEST_FAIL_ENQUEUE=zero"});
+  EXPECT_EQ(bad.code, 2) << bad.describe();
+}
+
+// Issue 11: an output folder that cannot be written, and a full disk.
+TEST(CliFaults, UnwritableOutputAndAFullDiskAreClearErrorsWithNothingPartial) {
+  const std::string dir = temp_dir();
+  const std::string ro = dir + "/readonly";
+  fs::create_directories(ro);
+  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
+  const bool root = geteuid() == 0;  // root writes anywhere: the permission case then says nothing
+  CliResult r = run_gridlight({"render", "demo", "-o", ro + "/a.exr", "--set", "image.width=32", "--set",
+                               "image.height=24"});
+  if (!root) {
+    EXPECT_EQ(r.code, 1) << r.describe();
+    EXPECT_TRUE(contains(r.err, ro + "/a.exr")) << r.describe();
+  }
+  fs::permissions(ro, fs::perms::owner_all);
+  // /dev/full: every write fails with ENOSPC. It is not a regular file, so
+  // it is refused before anything is written; no temporary file is left in /dev.
+  const std::set<std::string> dev_before = dir_entries("/dev");
+  CliResult full = run_gridlight({"render", "demo", "-o", "/dev/full", "--set", "image.width=32", "--set",
+                                  "image.height=24"});
+  EXPECT_EQ(full.code, 1) << full.describe();
+  EXPECT_TRUE(contains(full.err, "/dev/full")) << full.describe();
+  EXPECT_EQ(dir_entries("/dev"), dev_before);
+  // A real full disk: a 64 KiB tmpfs (when this machine lets the test mount
+  // one), where the EXR's write fails with ENOSPC half-way.
+  const std::string small = dir + "/small";
+  fs::create_directories(small);
+  if (std::system(("mount -t tmpfs -o size=64k tmpfs " + sh_quote(small) + " 2>/dev/null").c_str()) != 0) {
+    std::printf("note: cannot mount a tmpfs here; the ENOSPC case is not run\n");
+    return;
+  }
+  CliResult nospace = run_gridlight({"render", "demo", "-o", small + "/a.exr", "--png", small + "/a.png", "--set",
+                                     "image.width=256", "--set", "image.height=192"});
+  const std::set<std::string> left = dir_entries(small);
+  std::system(("umount " + sh_quote(small)).c_str());
+  EXPECT_EQ(nospace.code, 1) << nospace.describe();
+  EXPECT_TRUE(contains(nospace.err, small + "/a.")) << nospace.describe();
+  EXPECT_TRUE(contains(nospace.err, "No space left on device")) << nospace.describe();
+  EXPECT_TRUE(left.empty()) << "left " << *left.begin();
+}
+
+}  // namespace
+}  // namespace gridlight::test

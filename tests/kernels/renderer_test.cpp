@@ -231,3 +231,51 @@ TEST(Renderer, AFailedViewChangeLeavesNoHalfMadeViewAndTheNextOneWorks) {
   live.set_view(s.camera, s.image);
   EXPECT_TRUE(same_bits(live.render().image, first));
 }
+
+namespace {
+
+// Issue 11: an OpenCL call that fails mid-frame. The device's test hook
+// fails the Nth enqueue (transfer or launch); for every N a renderer's
+// set-up and frames meet, including two-phase and re-compositing, the
+// failure surfaces as a DeviceError naming the call and the hook, nothing
+// hangs, and the same device then renders the frame bit for bit as before
+// (what the failed renderer held is released with it).
+TEST(Renderer, AnEnqueueThatFailsAtAnyPointIsACleanDeviceErrorAndTheDeviceStaysUsable) {
+  Device dev;
+  ClRuntime& rt = dev.runtime();
+  const Scene scene = demo(48, 36);
+  const SceneData data = load_scene_data(scene);
+  auto frames = [&](RenderResult* last) {
+    Renderer r(dev, scene, data);
+    r.render();
+    r.render_keep_lists();
+    r.set_transfer_function(other_tf());
+    *last = r.recomposite();
+  };
+  RenderResult baseline;
+  rt.set_fail_enqueue_at(0);
+  frames(&baseline);
+  const uint64_t total = rt.enqueues();
+  ASSERT_GT(total, 20u);
+  int failures = 0;
+  for (uint64_t n = 1; n <= total; n += n < 60 ? 1 : 5) {
+    rt.set_fail_enqueue_at(n);
+    RenderResult r;
+    try {
+      frames(&r);
+      ADD_FAILURE() << "enqueue " << n << " of " << total << " was to fail";
+    } catch (const DeviceError& e) {
+      ++failures;
+      EXPECT_NE(std::string(e.what()).find("[failure injected at enqueue " + std::to_string(n)), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("clEnqueue"), std::string::npos) << e.what();
+    }
+    rt.set_fail_enqueue_at(0);
+    RenderResult again;
+    frames(&again);
+    ASSERT_TRUE(same_bits(again.image, baseline.image)) << "after a failure at enqueue " << n;
+  }
+  EXPECT_GT(failures, 40);
+}
+
+}  // namespace
