@@ -31,6 +31,15 @@ void DeviceImage::resize(ClQueue& q, int w, int h) {
   height = h;
 }
 
+bool DeviceImage::fits(ClQueue& q, int w, int h, double share) {
+  const size_t pixels = size_t(w) * size_t(h);
+  const DeviceInfo& info = q.info();
+  const uint64_t phys = uint64_t(sysconf(_SC_PHYS_PAGES)) * uint64_t(sysconf(_SC_PAGE_SIZE));
+  const uint64_t image_bytes = uint64_t(pixels) * 24;
+  return uint64_t(pixels) * 16 <= info.max_alloc && double(image_bytes) <= share * double(info.global_mem) &&
+         !(info.is_cpu && 2 * image_bytes > phys * 3 / 4);
+}
+
 Image DeviceImage::download(ClQueue& q) const {
   Image im;
   im.width = width;
@@ -100,6 +109,8 @@ template <class Real>
 TileRun TileRenderer<Real>::run(TilePass pass, const TileInputs& in, const ProgressFn& progress) {
   TileRun r;
   work_.fill(q_, 0, "worker work");
+  // Only the tiles of this run write their need (a band renders some).
+  need_.fill(q_, 0, "tile list needs");
   run_batches(pass, in, *in.order, in.tasks, progress);
   // Tiles whose lists outgrew the capacity: again, with a larger one.
   for (;;) {

@@ -19,6 +19,9 @@ struct DeviceImage {
   DeviceBuffer<float> rgba, z, n;
   // (Re)allocates for width x height; throws DeviceError when it cannot fit.
   void resize(ClQueue& q, int width, int height);
+  // Whether width x height fits the device (and, on a CPU, the host), with
+  // `share` (0..1] of the device memory left for everything else.
+  static bool fits(ClQueue& q, int width, int height, double share = 1.0);
   Image download(ClQueue& q) const;
 };
 

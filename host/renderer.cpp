@@ -194,7 +194,16 @@ class RendererImpl : public RendererBase {
     view_ = make_gl_view<Real>(cam_, centre_.data(), g, W_, H_, &t_center_);
     pix_ = g.pix_per_unit;
 
-    image_.resize(q_, W_, H_);
+    // The image in bands of whole tile rows when it would take more than a
+    // quarter of the device memory (faces, nodes and buckets need the rest):
+    // the bits do not change, only how many rows the device holds at once.
+    band_rows_ = H_;
+    if (!DeviceImage::fits(q_, W_, H_, 0.25)) {
+      int rows = (H_ + tile_ - 1) / tile_ * tile_;
+      while (rows > tile_ && !DeviceImage::fits(q_, W_, rows, 0.25)) rows = std::max(tile_, rows / 2 / tile_ * tile_);
+      band_rows_ = std::min(rows, H_);
+    }
+    image_.resize(q_, W_, band_rows_);
     lists_.set_view(size_t(W_) * size_t(H_) * size_t(q_side_) * size_t(q_side_), q_side_, geo);
     view_ok_ = true;
   }
@@ -239,12 +248,15 @@ class RendererImpl : public RendererBase {
 
     // Tiles.
     t = Clock::now();
-    const TileRun run = tiles_.run(pass, tile_inputs(), progress);
+    const TileRun run = band_rows_ < H_ ? banded_tiles(pass, progress, &result.image)
+                                        : tiles_.run(pass, tile_inputs(), progress);
     st.tiles_rerendered = run.tiles_rerendered;
     st.list_capacity = run.capacity;
     st.t_render = ms_since(t);
 
-    result.image = image_.download(q_);
+    if (band_rows_ >= H_) result.image = image_.download(q_);
+    st.bands = uint32_t((H_ + band_rows_ - 1) / band_rows_);
+    st.band_rows = uint32_t(band_rows_);
     frame_stats(result);
     st.t_total = ms_since(t_start);
     report(progress, 1.0);
@@ -255,6 +267,15 @@ class RendererImpl : public RendererBase {
   // sample's list length, then, when the lists fit the budget, a second pass
   // that stores each sorted list for recomposite().
   RenderResult frame_keep_lists(const ProgressFn& progress) override {
+    if (band_rows_ < H_) {
+      // Lists of a banded image are not kept: a re-composite renders anew.
+      lists_.drop();
+      RenderResult r = frame(progress, TilePass::Composite);
+      r.stats.two_phase = true;
+      r.stats.warnings.push_back("intersection lists not kept: the image is rendered in " +
+                                 std::to_string(r.stats.bands) + " bands (device memory)");
+      return r;
+    }
     lists_.drop();
     lists_.prepare();
     RenderResult result = frame(progress, TilePass::CountLists);
@@ -337,6 +358,48 @@ class RendererImpl : public RendererBase {
     return s;
   }
 
+  // The tile pass one band of tile rows at a time, each band's tasks in the
+  // frame's task order, each band's rows copied into the full image.
+  TileRun banded_tiles(TilePass pass, const ProgressFn& progress, Image* out) {
+    const std::vector<uint32_t> order = order_.download(q_, "task order");
+    out->width = W_;
+    out->height = H_;
+    out->rgba.assign(size_t(W_) * size_t(H_) * 4, 0.0f);
+    out->z.assign(size_t(W_) * size_t(H_), 0.0f);
+    out->n.assign(size_t(W_) * size_t(H_), 0.0f);
+    TileRun total;
+    const int bands = (H_ + band_rows_ - 1) / band_rows_;
+    for (int b = 0; b < bands; ++b) {
+      const int y0 = b * band_rows_, rows = std::min(band_rows_, H_ - y0);
+      const uint32_t ty0 = uint32_t(y0 / tile_), ty1 = uint32_t((y0 + rows + tile_ - 1) / tile_);
+      std::vector<uint32_t> tasks;
+      for (uint32_t tile : order) {
+        const uint32_t ty = tile / uint32_t(fr_.tiles_x);
+        if (ty >= ty0 && ty < ty1) tasks.push_back(tile);
+      }
+      if (tasks.empty()) continue;
+      DeviceBuffer<uint32_t> band_tasks(q_, tasks, "band task order", CL_MEM_READ_ONLY);
+      TileInputs in = tile_inputs();
+      in.frame.band_y0 = y0;
+      in.order = &band_tasks;
+      in.tasks = tasks.size();
+      ProgressFn band_progress = nullptr;
+      if (progress)
+        band_progress = [&progress, b, bands](double f) {
+          return progress(0.1 + 0.9 * (double(b) + (f - 0.1) / 0.9) / double(bands));
+        };
+      const TileRun run = tiles_.run(pass, in, band_progress);
+      total.tiles_rerendered += run.tiles_rerendered;
+      total.capacity = std::max(total.capacity, run.capacity);
+      const Image band = image_.download(q_);
+      const size_t row = size_t(W_);
+      std::copy(band.rgba.begin(), band.rgba.begin() + long(4 * row * size_t(rows)), out->rgba.begin() + long(4 * row * size_t(y0)));
+      std::copy(band.z.begin(), band.z.begin() + long(row * size_t(rows)), out->z.begin() + long(row * size_t(y0)));
+      std::copy(band.n.begin(), band.n.begin() + long(row * size_t(rows)), out->n.begin() + long(row * size_t(y0)));
+    }
+    return total;
+  }
+
   TileInputs tile_inputs() {
     TileInputs in;
     in.faces = &grid_.faces.buffer();
@@ -406,6 +469,7 @@ class RendererImpl : public RendererBase {
   // The view.
   ResolvedCamera cam_;
   int W_ = 0, H_ = 0, q_side_ = 1;
+  int band_rows_ = 0;  // image rows the device holds at once (H_: all)
   size_t n_tiles_ = 0;
   GlFrame fr_{};
   GlViewOf<Real> view_{};

@@ -16,9 +16,10 @@ static_assert(sizeof(GlBlock) == 32, "GlBlock layout must match the kernels");
 static_assert(offsetof(GlBlock, node_offset) == 12 && offsetof(GlBlock, face_offset) == 16 &&
                   offsetof(GlBlock, block) == 20,
               "GlBlock field offsets");
-static_assert(sizeof(GlFrame) == 23 * 4, "GlFrame: 23 32-bit fields, no padding");
+static_assert(sizeof(GlFrame) == 24 * 4, "GlFrame: 24 32-bit fields, no padding");
 static_assert(offsetof(GlFrame, termination) == 12 * 4 && offsetof(GlFrame, persp_w) == 16 * 4 &&
-                  offsetof(GlFrame, optical_model) == 18 * 4 && offsetof(GlFrame, tf_grid) == 21 * 4 && offsetof(GlFrame, n_geometry) == 22 * 4,
+                  offsetof(GlFrame, optical_model) == 18 * 4 && offsetof(GlFrame, tf_grid) == 21 * 4 && offsetof(GlFrame, n_geometry) == 22 * 4 &&
+                  offsetof(GlFrame, band_y0) == 23 * 4,
               "GlFrame field offsets");
 static_assert(sizeof(GlHitF) == 16 && offsetof(GlHitF, s) == 4 && offsetof(GlHitF, key) == 8 &&
                   offsetof(GlHitF, meta) == 12,

@@ -38,6 +38,8 @@ std::string RenderStats::to_json() const {
   j["B_n_percent"] = b_n_percent;
   j["list_capacity"] = list_capacity;
   j["tiles_rerendered"] = tiles_rerendered;
+  j["bands"] = bands;
+  if (bands > 1) j["band_rows"] = band_rows;
   j["skipped"] = skipped;
   j["warnings"] = warnings;
   if (two_phase)
@@ -66,6 +68,9 @@ std::string RenderStats::to_text() const {
   for (double b : worker_busy_ms) s << " " << b;
   s << ", R_n " << r_n_ms << " ms, B_n " << b_n_percent << "%\n";
   s << "intersection lists: capacity " << list_capacity << ", tiles re-rendered " << tiles_rerendered << "\n";
+  if (bands > 1)
+    s << "image rendered in " << bands << " bands of " << band_rows
+      << " rows (the whole image does not fit the device memory)\n";
   for (auto& k : skipped) s << "skipped: " << k << "\n";
   if (two_phase)
     s << "two-phase: " << two_phase_note() << " (store pass " << t_two_phase_store << " ms, re-composite "

@@ -346,7 +346,9 @@ GL_INLINE PixelCounts finish_pixel(const uint lid, const int pi, const int pj, _
     pixel_add(acc, &zmin, &ncross, composite_sample(list, n, args, X, Yup));
   }
 #if GL_TWO_PHASE != 2
-  pixel_write(rgba, zbuf, nbuf, (size_t)pj * fr.width + pi, acc, zmin, ncross, args->t_center, SPP);
+  /* The image buffers hold the rows from fr.band_y0 on (a band, when the
+     whole image does not fit the device). */
+  pixel_write(rgba, zbuf, nbuf, (size_t)(pj - fr.band_y0) * fr.width + pi, acc, zmin, ncross, args->t_center, SPP);
 #endif
   return pc;
 }

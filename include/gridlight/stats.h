@@ -24,6 +24,9 @@ struct RenderStats {
   std::vector<double> worker_busy_ms;  // estimated from work shares (kernels cannot read a clock)
   double r_n_ms = 0, b_n_percent = 0;
   uint64_t list_capacity = 0, tiles_rerendered = 0;  // intersection-list overflow handling
+  // The image in horizontal bands of band_rows rows (whole tile rows) when
+  // it does not fit the device memory at once; 1: the whole image.
+  uint32_t bands = 1, band_rows = 0;
   std::vector<std::string> skipped;   // what the scene did not need
   std::vector<std::string> warnings;  // one line each
   std::string device;

@@ -36,6 +36,7 @@ typedef struct {
   gl_i32 n_knots;        /* averaged model: merged transfer-function knots (GL_KNOT_STRIDE floats each) */
   gl_i32 tf_grid;        /* cells of the uniform knot index over u in [0, 1]; 0: search linearly */
   gl_i32 n_geometry;     /* embedded geometry entries (their colours follow the walls') */
+  gl_i32 band_y0;        /* first image row of the band the image buffers hold (0: the whole image) */
 } GlFrame;
 
 #endif

@@ -645,6 +645,26 @@ TEST(CliFaults, AnEnqueueFailingMidFrameIsADeviceErrorAndWritesNothing) {
   EXPECT_EQ(bad.code, 2) << bad.describe();
 }
 
+// Issue 11: GRIDLIGHT_DEVICE_MEMORY_MB too small for the whole image: the
+// render goes in bands, says so in its statistics, and writes the same
+// EXR (Z and N included) byte for byte as an uncapped render.
+TEST(CliFaults, ACappedDeviceRendersInBandsTheSameFile) {
+  const std::string dir = temp_dir();
+  const std::vector<std::string> common = {"render", "demo", "--aux", "--set", "image.width=512", "--set",
+                                           "image.height=384", "-q"};
+  std::vector<std::string> whole = common, capped = common;
+  whole.insert(whole.end(), {"-o", dir + "/whole.exr", "--stats-json", dir + "/whole.json"});
+  capped.insert(capped.end(), {"-o", dir + "/capped.exr", "--stats-json", dir + "/capped.json"});
+  CliResult a = run_gridlight(whole);
+  CliResult b = run_gridlight(capped, {"GRIDLIGHT_DEVICE_MEMORY_MB=4"});
+  ASSERT_EQ(a.code, 0) << a.describe();
+  ASSERT_EQ(b.code, 0) << b.describe();
+  EXPECT_EQ(read_file(dir + "/whole.exr"), read_file(dir + "/capped.exr"));
+  const auto stats = nlohmann::json::parse(read_file(dir + "/capped.json"));
+  EXPECT_GT(stats["bands"].get<int>(), 1) << stats.dump();
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir + "/whole.json"))["bands"], 1);
+}
+
 // Issue 11: an output folder that cannot be written, and a full disk.
 TEST(CliFaults, UnwritableOutputAndAFullDiskAreClearErrorsWithNothingPartial) {
   const std::string dir = temp_dir();

@@ -211,7 +211,7 @@ TEST(Renderer, AFailedViewChangeLeavesNoHalfMadeViewAndTheNextOneWorks) {
   const Scene s = demo(64, 48);
   const SceneData d = load_scene_data(s);
   DeviceOptions small;
-  small.memory_cap_mib = 2;  // a 1024 x 768 image does not fit
+  small.memory_cap_mib = 2;  // a 40000-pixel row band does not fit
   Device dev(small);
   Renderer live(dev, s, d);
   const Image first = live.render().image;
@@ -221,10 +221,11 @@ TEST(Renderer, AFailedViewChangeLeavesNoHalfMadeViewAndTheNextOneWorks) {
                  bad.position[2] - bad.focal_point[2]};
   EXPECT_THROW(live.set_view(bad, s.image), InputError);
   EXPECT_TRUE(same_bits(live.render().image, first)) << "the old view is intact";
-  // An image too large for the device fails half-way: no frame until a good view.
+  // An image too large for the device even in bands of one tile row
+  // (16 x 40000 pixels need 15 MiB) fails half-way: no frame until a good view.
   ImageSpec big = s.image;
-  big.width = 1024;
-  big.height = 768;
+  big.width = 40000;
+  big.height = 64;
   EXPECT_THROW(live.set_view(s.camera, big), DeviceError);
   EXPECT_THROW(live.render(), InputError);
   EXPECT_THROW(live.recomposite(), InputError);
@@ -276,6 +277,43 @@ TEST(Renderer, AnEnqueueThatFailsAtAnyPointIsACleanDeviceErrorAndTheDeviceStaysU
     ASSERT_TRUE(same_bits(again.image, baseline.image)) << "after a failure at enqueue " << n;
   }
   EXPECT_GT(failures, 40);
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 11: too little device memory for the whole image. Under a memory
+// cap the renderer renders the image in bands of tile rows and says so in
+// the statistics; every band's tiles are rendered exactly as in one pass,
+// so the image is the uncapped one bit for bit (RGBA, Z and N), also in
+// perspective, with 4 samples per pixel, and through render_keep_lists
+// and recomposite (which render anew: banded lists are not kept).
+TEST(Renderer, UnderADeviceMemoryCapTheImageIsRenderedInBandsBitForBit) {
+  DeviceOptions capped_options;
+  capped_options.memory_cap_mib = 4;
+  Device capped(capped_options);
+  for (const std::vector<std::string>& sets :
+       {std::vector<std::string>{}, std::vector<std::string>{"camera.projection=perspective"},
+        std::vector<std::string>{"image.samples_per_pixel=4", "render.tile=8"}}) {
+    const Scene scene = demo(384, 288, sets);  // 2.5 MiB of image: over a quarter of the 4 MiB cap
+    const SceneData data = load_scene_data(scene);
+    const RenderResult whole = Renderer(device(), scene, data).render();
+    ASSERT_EQ(whole.stats.bands, 1u);
+    Renderer banded(capped, scene, data);
+    const RenderResult r = banded.render();
+    EXPECT_GT(r.stats.bands, 1u);
+    EXPECT_EQ(r.stats.band_rows % uint32_t(scene.render.tile), 0u);
+    EXPECT_TRUE(same_bits(r.image, whole.image)) << "bands " << r.stats.bands << ", rows " << r.stats.band_rows;
+    EXPECT_NE(r.stats.to_text().find("bands of"), std::string::npos);
+    const RenderResult kept = banded.render_keep_lists();
+    EXPECT_FALSE(kept.stats.lists_kept);
+    EXPECT_TRUE(same_bits(kept.image, whole.image));
+    banded.set_transfer_function(other_tf());
+    Renderer fresh(device(), scene, data);
+    fresh.set_transfer_function(other_tf());
+    EXPECT_TRUE(same_bits(banded.recomposite().image, fresh.render().image));
+  }
 }
 
 }  // namespace

@@ -70,7 +70,10 @@ TEST(TwoPhase, ListsThatDoNotFitFallBackToFullRenders) {
   Scene s = demo_scene(256, 192, 1, "float");
   SceneData d = load_scene_data(s);
   DeviceOptions small_options;
-  small_options.memory_cap_mib = 3;
+  // 5 MiB: the 256x192 image fits in one piece (under a quarter of the
+  // cap; below that it would be rendered in bands, whose lists are never
+  // kept), its 6 MiB of lists do not fit the 2.5 MiB budget.
+  small_options.memory_cap_mib = 5;
   try {
     Device small(small_options);
     Renderer r(small, s, d);
@@ -88,6 +91,6 @@ TEST(TwoPhase, ListsThatDoNotFitFallBackToFullRenders) {
     RenderResult full = render_scene(device(), s2, d);
     EXPECT_TRUE(same_bits(re.image, full.image));
   } catch (const DeviceError& e) {
-    ADD_FAILURE() << "a 3 MiB cap should still render the demo: " << e.what();
+    ADD_FAILURE() << "a 5 MiB cap should still render the demo: " << e.what();
   }
 }
