@@ -1,5 +1,6 @@
 #include "io/scene.h"
 
+#include <cstdio>
 #include <algorithm>
 #include <cerrno>
 #include <climits>
@@ -567,7 +568,19 @@ void apply_override(json& doc, const std::string& assignment) {
   try {
     (void)value.dump();
   } catch (const json::type_error&) {
-    bad("the value is not valid UTF-8 text");
+    // Named with its bytes escaped (the message itself stays UTF-8).
+    std::string shown;
+    for (char ch : key + "=" + text) {
+      const unsigned char u = static_cast<unsigned char>(ch);
+      if (u >= 0x20 && u < 0x7f) {
+        shown += ch;
+      } else {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "\\x%02x", unsigned(u));
+        shown += hex;
+      }
+    }
+    throw InputError("override '" + shown + "': the value is not valid UTF-8 text");
   }
 
   if (doc.is_null()) doc = json::object();
