@@ -185,6 +185,6 @@ put('geometry', 'quad.ply', b'\x02ply\nformat ascii 1.0\nelement vertex 4\nprope
 
 # Images: the first byte picks the reader (odd: EXR, even: PNG). Small ones
 # written by gridlight itself, when a build is at hand.
-# (tests/fuzz/corpus/images/ holds, after the selector byte, the demo at 8x6
+# (tests/fuzz/corpus/images/*_exr.bin and *_png.bin hold, after the selector byte, the demo at 8x6
 # with Z and N, its PNG, and the demo at 4x3: gridlight render demo -o x.exr
 # --set image.width=8 --set image.height=6 --aux, and so on.)
