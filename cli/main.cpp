@@ -10,6 +10,12 @@
 using namespace gridlight;
 using namespace gridlight::cli;
 
+#if defined(__SANITIZE_ADDRESS__)
+// The sanitizer build (GRIDLIGHT_SANITIZE): leaks inside Debian's libcgns 3.4
+// (error paths) and assimp 5.2 (objects kept until exit) are not ours.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libcgns.so\nleak:libassimp.so\n"; }
+#endif
+
 namespace {
 
 // Exit codes.

@@ -1,5 +1,11 @@
 #include "test_util.h"
 
+// Under AddressSanitizer (GRIDLIGHT_SANITIZE): leaks inside Debian's
+// libraries are not ours to fix. libcgns 3.4 leaks a few small blocks when a
+// damaged file fails to open (cgi_read's error paths); assimp 5.2 keeps two
+// objects it allocates on first use until exit.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libcgns.so\nleak:libassimp.so\n"; }
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>

@@ -20,9 +20,8 @@
 #include "io/cgns_test_writer.h"
 #include "test_util.h"
 
-// Under AddressSanitizer: libcgns 3.4 leaks a few small blocks when a damaged
-// file fails to open (cgi_read's error paths); those are not ours to fix.
-extern "C" const char* __lsan_default_suppressions() { return "leak:libcgns.so\n"; }
+// Under AddressSanitizer, libcgns's and assimp's own leaks are suppressed in
+// tests/test_util.cpp (every test binary) and cli/main.cpp (the tool).
 
 namespace gridlight {
 namespace {
