@@ -269,13 +269,18 @@ std::shared_ptr<Exploration> Exploration::start(Device& device, const DataRoot& 
   if (initial) state->enqueue({{"type", "initial"}});
   // The worker holds the state; it ends when the tab closes and the job at
   // hand returns (cancelled through the progress callback).
-  std::thread([state] {
+  std::thread([state]() mutable {
     try {
       state->run();
     } catch (...) {
     }
     auto exit = std::move(state->on_worker_exit);
     state->view.release();
+    // Drop this thread's hold on the state before saying it ended: once
+    // the server hears of the end it may destroy the io_context, and the
+    // state's send function holds one of its strands (AddressSanitizer
+    // found the use after free).
+    state.reset();
     if (exit) exit();
   }).detach();
   return std::shared_ptr<Exploration>(new Exploration(state));
