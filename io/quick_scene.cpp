@@ -9,8 +9,11 @@
 namespace gridlight {
 namespace {
 
-// Finite scalar values of the live nodes of every block.
-std::vector<double> live_values(const SceneData& data) {
+double round4(double u) { return std::round(u * 1e4) / 1e4; }
+
+}  // namespace
+
+std::vector<double> live_scalar_values(const SceneData& data) {
   std::vector<double> v;
   for (const DataBlock& b : data.blocks) {
     const StructuredBlock* s = std::get_if<StructuredBlock>(&b.geometry);
@@ -20,17 +23,13 @@ std::vector<double> live_values(const SceneData& data) {
   return v;
 }
 
-double round4(double u) { return std::round(u * 1e4) / 1e4; }
-
-}  // namespace
-
 TransferFunctionSpec default_transfer_function(const SceneData& data, const std::string& colormap) {
   TransferFunctionSpec tf;
   const ColormapPreset* preset = find_colormap_preset(colormap);
   if (!preset) throw InputError("colour map '" + colormap + "' is not one gridlight ships (see the manual, docs/scene.md)");
   tf.preset = preset->name;
   tf.color = preset->points;
-  std::vector<double> v = live_values(data);
+  std::vector<double> v = live_scalar_values(data);
   if (v.empty()) return tf;  // the renderer says why nothing shows
   const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
   const double min = *lo, max = *hi;

@@ -4,6 +4,7 @@
 // they are.
 #include "io/readers.h"
 
+#include <algorithm>
 #include <sstream>
 
 #include "gridlight/error.h"
@@ -42,6 +43,7 @@ ReadResult blocks_with_scalar(StructuredGrid&& grid, const Solution& solution, c
                               const std::string& key, const std::string& origin) {
   ReadResult r;
   r.scalar_name = !entry.scalar.empty() ? entry.scalar : (solution.is_function_file ? std::string("f0") : "density");
+  r.scalar_names = scalar_names(solution);
   for (size_t b = 0; b < grid.blocks.size(); ++b) {
     DataBlock block;
     try {
@@ -87,6 +89,14 @@ bool is_xml(const std::string& head) { return starts_with(head, "<?xml") || star
 // averaged onto nodes.
 ReadResult mesh_blocks(MeshFile&& file, const DataSource& entry, const std::string& key) {
   ReadResult r;
+  std::vector<std::pair<std::string, int>> listed;  // (name, point 0 / cell 1), as describe_data lists them
+  for (const MeshBlock& mb : file.blocks)
+    for (int which = 0; which < 2; ++which)
+      for (const MeshField& f : which == 0 ? mb.point_fields : mb.cell_fields)
+        if (std::find(listed.begin(), listed.end(), std::make_pair(f.name, which)) == listed.end()) {
+          listed.emplace_back(f.name, which);
+          r.scalar_names.push_back(f.name);
+        }
   bool averaged = false;
   for (size_t b = 0; b < file.blocks.size(); ++b) {
     DataBlock block;

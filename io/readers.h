@@ -20,6 +20,7 @@ FileBytes disk_files();
 struct ReadResult {
   std::vector<DataBlock> blocks;
   std::string scalar_name;  // the scalar chosen (the entry's or the reader's default)
+  std::vector<std::string> scalar_names;  // every scalar the entry offers, in the order `info` lists them
   std::vector<std::string> warnings;
 };
 

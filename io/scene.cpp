@@ -476,6 +476,8 @@ bool is_index(const std::string& s) {
 
 }  // namespace
 
+std::string resolve_scene_path(const std::string& base_dir, const std::string& p) { return resolve_path(base_dir, p); }
+
 // ---------------------------------------------------------------------------
 
 TransferFunctionSpec parse_transfer_function(const json& v, const std::string& path, const std::string& base_dir) {

@@ -14,6 +14,7 @@ SceneData load_scene_data(const Scene& scene) {
     ReadResult r = read_data_entry(src, key);
     for (auto& w : r.warnings) out.warnings.push_back(std::move(w));
     if (out.scalar_name.empty()) out.scalar_name = r.scalar_name;
+    if (e == 0) out.scalar_names = std::move(r.scalar_names);
     for (auto& b : r.blocks) out.blocks.push_back(std::move(b));
     out.path = out.path.empty() ? src.grid : out.path + ", " + src.grid;
   }

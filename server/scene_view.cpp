@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include "gridlight/camera.h"
-#include "gridlight/describe.h"
 #include "gridlight/error.h"
 #include "gridlight/output.h"
 #include "server/exploration.h"
@@ -31,36 +30,18 @@ json camera_json(const ResolvedCamera& c) {
           {"view_up", vec3(c.v)},         {"parallel_scale", c.parallel_scale}, {"view_angle", c.view_angle}};
 }
 
-// A path a scene names, as the scene parser resolves it.
-std::string resolved(const std::string& base_dir, const std::string& p) {
-  const fs::path q(p);
-  if (q.is_absolute() || base_dir.empty()) return q.lexically_normal().string();
-  return (fs::path(base_dir) / q).lexically_normal().string();
-}
-
 // The scalar's histogram over live, finite node values.
 json histogram(const SceneData& data) {
-  double lo = INFINITY, hi = -INFINITY;
-  auto each = [&](auto&& fn) {
-    for (const DataBlock& b : data.blocks) {
-      const StructuredBlock* s = std::get_if<StructuredBlock>(&b.geometry);
-      for (size_t n = 0; n < b.scalar.size(); ++n)
-        if ((!s || s->live(int64_t(n))) && std::isfinite(b.scalar[n])) fn(b.scalar[n]);
-    }
-  };
-  each([&](double v) {
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  });
+  const std::vector<double> v = live_scalar_values(data);
   std::vector<uint64_t> counts(kHistogramBins, 0);
-  if (!(hi >= lo)) return {{"min", 0}, {"max", 1}, {"counts", counts}, {"values", 0}};
-  uint64_t total = 0;
-  each([&](double v) {
-    int k = hi > lo ? int((v - lo) / (hi - lo) * kHistogramBins) : 0;
+  if (v.empty()) return {{"min", 0}, {"max", 1}, {"counts", counts}, {"values", 0}};
+  const auto [lo_it, hi_it] = std::minmax_element(v.begin(), v.end());
+  const double lo = *lo_it, hi = *hi_it;
+  for (double x : v) {
+    const int k = hi > lo ? int((x - lo) / (hi - lo) * kHistogramBins) : 0;
     counts[size_t(std::clamp(k, 0, kHistogramBins - 1))]++;
-    ++total;
-  });
-  return {{"min", lo}, {"max", hi}, {"counts", counts}, {"values", total}};
+  }
+  return {{"min", lo}, {"max", hi}, {"counts", counts}, {"values", v.size()}};
 }
 
 // The local view's drawing: grid lines on every structured block's six
@@ -180,7 +161,7 @@ Scene SceneView::parse_checked(const std::string& text, const std::string& base_
     if (!v || !v->is_string()) return;  // the parser names what is wrong
     const std::string p = v->get<std::string>();
     if (p.empty() || p == kBuiltinDemo) return;
-    if (!root_.contains(resolved(base_dir, p)))
+    if (!root_.contains(resolve_scene_path(base_dir, p)))
       throw InputError(name + ": " + key + ": '" + p + "' is outside the data root");
   };
   auto field = [](const json& o, const char* k) -> const json* {
@@ -221,8 +202,17 @@ Scene SceneView::parse_page_scene(const json& scene) {
   return s;
 }
 
-void SceneView::ensure(const Scene& s, std::unique_ptr<SceneData> loaded) {
-  json j = page_json(s);
+// What a view is: the camera as the page's scene says it, and the image.
+static std::string view_key(const json& scene_json, const ImageSpec& image) {
+  std::ostringstream k;
+  k.precision(17);
+  k << scene_json["camera"].dump() << ' ' << image.width << 'x' << image.height << 'x' << image.samples_per_pixel << ' '
+    << image.background[0] << ',' << image.background[1] << ',' << image.background[2];
+  return k.str();
+}
+
+void SceneView::ensure(const Scene& s, const json& scene_json, std::unique_ptr<SceneData> loaded) {
+  json j = scene_json;
   const std::string data_key = j["data"].dump();
   for (const char* k : {"camera", "image", "transfer_function"}) j.erase(k);
   j["render"].erase("optical_model");
@@ -240,8 +230,7 @@ void SceneView::ensure(const Scene& s, std::unique_ptr<SceneData> loaded) {
     setup_key_.clear();
     renderer_ = std::make_unique<Renderer>(device_, s, *data_, options_.render);
     setup_key_ = setup_key;
-    const json pj = page_json(s);
-    view_key_ = pj["camera"].dump() + pj["image"].dump();
+    view_key_ = view_key(scene_json, s.image);
     lists_kept_ = false;
     can_keep_lists_ = false;
     full_frames_at_view_ = 0;
@@ -249,7 +238,8 @@ void SceneView::ensure(const Scene& s, std::unique_ptr<SceneData> loaded) {
 }
 
 json SceneView::adopt(const Scene& s, std::unique_ptr<SceneData> loaded) {
-  ensure(s, std::move(loaded));
+  const json scene_json = page_json(s);
+  ensure(s, scene_json, std::move(loaded));
   CameraSpec automatic;
   automatic.perspective = s.camera.perspective;
   automatic.view_angle = s.camera.view_angle;
@@ -270,19 +260,10 @@ json SceneView::adopt(const Scene& s, std::unique_ptr<SceneData> loaded) {
   uint64_t nodes = 0;
   for (const DataBlock& b : data_->blocks) nodes += b.scalar.size();
   info["nodes"] = nodes;
-  // The scalars the first data entry offers (read again, without a device).
-  json scalars = json::array();
-  if (!s.data.empty()) {
-    try {
-      const DatasetDescription d = describe_data(s.data[0].grid, s.data[0].solution, s.data[0].format);
-      for (const ScalarRange& r : d.scalars) scalars.push_back(r.name);
-    } catch (const InputError&) {
-    }
-  }
-  info["scalars"] = scalars;
+  info["scalars"] = data_->scalar_names;  // those the first data entry offers
   const auto& box = renderer_->live_box();
   return {{"type", "loaded"},
-          {"scene", page_json(s)},
+          {"scene", scene_json},
           {"camera", camera_json(renderer_->camera())},
           {"auto_camera", camera_json(auto_camera)},
           {"box", box},
@@ -336,7 +317,8 @@ SceneView::Frame SceneView::render(const json& page_scene, bool preview, const P
   auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   const auto t0 = Clock::now();
   Scene s = parse_page_scene(page_scene);
-  ensure(s);
+  const json scene_json = page_json(s);
+  ensure(s, scene_json);
   const auto t1 = Clock::now();
   ImageSpec image = s.image;
   if (preview) {
@@ -344,17 +326,14 @@ SceneView::Frame SceneView::render(const json& page_scene, bool preview, const P
     image.height = std::max(1, (image.height + 1) / 2);
     image.samples_per_pixel = 1;
   }
-  Scene keyed = s;
-  keyed.image = image;
-  const json pj = page_json(keyed);
-  const std::string view_key = pj["camera"].dump() + pj["image"].dump();
-  if (view_key != view_key_) {
+  const std::string key = view_key(scene_json, image);
+  if (key != view_key_) {
     view_key_.clear();
     lists_kept_ = false;
     can_keep_lists_ = false;
     full_frames_at_view_ = 0;
     renderer_->set_view(s.camera, image);
-    view_key_ = view_key;
+    view_key_ = key;
   }
   renderer_->set_transfer_function(s.transfer_function);
   renderer_->set_compositing(s.render.optical_model, s.render.termination);

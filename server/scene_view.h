@@ -65,7 +65,8 @@ class SceneView {
   Scene parse_checked(const std::string& text, const std::string& base_dir, const std::string& name);
   void check_paths(const Scene& scene) const;
   nlohmann::json page_json(const Scene& scene) const;
-  void ensure(const Scene& scene, std::unique_ptr<SceneData> loaded = nullptr);
+  // scene_json: page_json(scene), computed once by the caller.
+  void ensure(const Scene& scene, const nlohmann::json& scene_json, std::unique_ptr<SceneData> loaded = nullptr);
   nlohmann::json adopt(const Scene& scene, std::unique_ptr<SceneData> loaded = nullptr);
 
   Device& device_;

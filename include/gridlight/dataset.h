@@ -58,6 +58,7 @@ struct SceneData {
   std::vector<DataBlock> blocks;
   std::vector<SurfaceMesh> geometry;  // nodes and faces numbered after all blocks'
   std::string scalar_name;
+  std::vector<std::string> scalar_names;  // the scalars the first data entry offers
   std::string path;  // the data files, ", "-joined, for messages
   std::vector<std::string> warnings;
 };
@@ -66,6 +67,10 @@ struct SceneData {
 // data.format names, and computes only the scalar the scene selects. Throws
 // InputError naming the file or the key.
 SceneData load_scene_data(const Scene& scene);
+
+// The scalar's finite values at live nodes, every block in order (for the
+// automatic transfer function and the histogram).
+std::vector<double> live_scalar_values(const SceneData& data);
 
 // The quick path: a scene for data files alone (a grid and its solution), with
 // the automatic camera and default_transfer_function. Paths as given (relative

@@ -103,6 +103,10 @@ std::string scene_to_json_text(const Scene& scene);
 // to another directory).
 Scene with_base_dir(Scene scene, const std::string& dir);
 
+// A path a scene names, as the parser stores it: resolved against base_dir
+// ("" = the current directory) and normalised; builtin:demo as it is.
+std::string resolve_scene_path(const std::string& base_dir, const std::string& p);
+
 // The names of the colour maps shipped with gridlight, for "color": {"preset": name}.
 std::vector<std::string> colormap_names();
 // The scene with overrides applied, as load_scene applies them.

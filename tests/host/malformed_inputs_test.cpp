@@ -50,9 +50,6 @@ std::string message_of(const std::string& err) {
   return err.substr(0, err.find('\n'));
 }
 
-std::string bytes_of(const std::string& path) { return read_file(path); }
-void put(const std::string& path, const std::string& bytes) { write_file(path, bytes); }
-
 // The built-in demo's files (Fortran records, little-endian, multi-block,
 // float64, iblank), written once per row.
 std::string demo_files(const std::string& dir) {
@@ -71,59 +68,59 @@ std::vector<Row> rows() {
   return {
       {"an empty grid file",
        [&](const std::string& d) {
-         put(d + "/empty.xyz", "");
+         write_file(d + "/empty.xyz", "");
          return render(d, {d + "/empty.xyz"});
        }},
       {"a grid cut in half (the demo's grid)",
        [&](const std::string& d) {
          const std::string g = demo_files(d) + "/demo.xyz";
-         const std::string b = bytes_of(g);
-         put(g, b.substr(0, b.size() / 2));
+         const std::string b = read_file(g);
+         write_file(g, b.substr(0, b.size() / 2));
          return render(d, {g, d + "/demo/demo.q"});
        }},
       {"a grid with iblank 8 bytes short",
        [&](const std::string& d) {
          const std::string g = demo_files(d) + "/demo.xyz";
-         const std::string b = bytes_of(g);
-         put(g, b.substr(0, b.size() - 8));
+         const std::string b = read_file(g);
+         write_file(g, b.substr(0, b.size() - 8));
          return render(d, {g, d + "/demo/demo.q"});
        }},
       {"a grid with 5 % of its size in trailing bytes",
        [&](const std::string& d) {
          const std::string g = demo_files(d) + "/demo.xyz";
-         const std::string b = bytes_of(g);
-         put(g, b + std::string(b.size() / 20, '\x5a'));
+         const std::string b = read_file(g);
+         write_file(g, b + std::string(b.size() / 20, '\x5a'));
          return render(d, {g, d + "/demo/demo.q"});
        }},
       {"a 2D grid",
        [&](const std::string& d) {
-         put(d + "/flat.xyz", "1\n2 2\n0 1 0 1\n0 0 1 1\n");
+         write_file(d + "/flat.xyz", "1\n2 2\n0 1 0 1\n0 0 1 1\n");
          return render(d, {d + "/flat.xyz"});
        }},
       {"a NaN coordinate (ASCII grid)",
        [&](const std::string& d) {
-         put(d + "/nan.xyz", "1\n2 2 2\n0 1 0 1 0 1 0 nan\n0 0 1 1 0 0 1 1\n0 0 0 0 1 1 1 1\n");
+         write_file(d + "/nan.xyz", "1\n2 2 2\n0 1 0 1 0 1 0 nan\n0 0 1 1 0 0 1 1\n0 0 0 0 1 1 1 1\n");
          return render(d, {d + "/nan.xyz"});
        }},
       {"an ASCII repeat count of 10^12",
        [&](const std::string& d) {
-         put(d + "/repeat.xyz", "1\n2 2 2\n1000000000000*1.0\n");
+         write_file(d + "/repeat.xyz", "1\n2 2 2\n1000000000000*1.0\n");
          return render(d, {d + "/repeat.xyz"});
        }},
       {"a Q file for other dimensions",
        [&](const std::string& d) {
          const std::string dir = demo_files(d);
-         put(d + "/one.xyz", "1\n2 2 2\n0 1 0 1 0 1 0 1\n0 0 1 1 0 0 1 1\n0 0 0 0 1 1 1 1\n");
+         write_file(d + "/one.xyz", "1\n2 2 2\n0 1 0 1 0 1 0 1\n0 0 1 1 0 0 1 1\n0 0 0 0 1 1 1 1\n");
          return render(d, {d + "/one.xyz", dir + "/demo.q"});
        }},
       {"a scene with an unknown key",
        [&](const std::string& d) {
-         put(d + "/s.json", R"({"data": {"grid": "builtin:demo"}, "camera": {"zoom": 2}})");
+         write_file(d + "/s.json", R"({"data": {"grid": "builtin:demo"}, "camera": {"zoom": 2}})");
          return render(d, {d + "/s.json"});
        }},
       {"a scene value of the wrong type",
        [&](const std::string& d) {
-         put(d + "/s.json", R"({"data": {"grid": "builtin:demo"}, "image": {"width": "wide"}})");
+         write_file(d + "/s.json", R"({"data": {"grid": "builtin:demo"}, "image": {"width": "wide"}})");
          return render(d, {d + "/s.json"});
        }},
       {"an absurd image size",
@@ -136,31 +133,31 @@ std::vector<Row> rows() {
        }},
       {"a VTK legacy file cut short",
        [&](const std::string& d) {
-         put(d + "/cut.vtk",
+         write_file(d + "/cut.vtk",
              "# vtk DataFile Version 3.0\nx\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 8 float\n0 0 0 1 0 0 1 1 0\n");
          return render(d, {d + "/cut.vtk"});
        }},
       {"a .vtu that is not XML",
        [&](const std::string& d) {
-         put(d + "/bad.vtu", "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid><Piece");
+         write_file(d + "/bad.vtu", "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid><Piece");
          return render(d, {d + "/bad.vtu"});
        }},
       {"a CGNS file whose ADF header is damaged",
        [&](const std::string& d) {
-         put(d + "/bad.cgns",
-             bytes_of(std::string(GRIDLIGHT_SOURCE_DIR) + "/tests/fuzz/corpus/cgns/crash-adf-os-size-assert.bin"));
+         write_file(d + "/bad.cgns",
+             read_file(std::string(GRIDLIGHT_SOURCE_DIR) + "/tests/fuzz/corpus/cgns/crash-adf-os-size-assert.bin"));
          return render(d, {d + "/bad.cgns"});
        }},
       {"embedded geometry: a PLY header assimp would loop on",
        [&](const std::string& d) {
-         put(d + "/bad.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty fl\nend_header\n0 0 0\n");
-         put(d + "/s.json", R"({"data": {"grid": "builtin:demo"}, "geometry": [{"file": "bad.ply"}]})");
+         write_file(d + "/bad.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty fl\nend_header\n0 0 0\n");
+         write_file(d + "/s.json", R"({"data": {"grid": "builtin:demo"}, "geometry": [{"file": "bad.ply"}]})");
          return render(d, {d + "/s.json"});
        }},
       {"embedded geometry: an OBJ face index out of range",
        [&](const std::string& d) {
-         put(d + "/bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n");
-         put(d + "/s.json", R"({"data": {"grid": "builtin:demo"}, "geometry": [{"file": "bad.obj"}]})");
+         write_file(d + "/bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n");
+         write_file(d + "/s.json", R"({"data": {"grid": "builtin:demo"}, "geometry": [{"file": "bad.obj"}]})");
          return render(d, {d + "/s.json"});
        }},
       {"an output folder that does not exist",
