@@ -22,6 +22,86 @@ double tf_table_value(const std::vector<std::array<double, 2>>& pts, double u, b
 
 }  // namespace
 
+void build_preintegration(const TransferFunctionSpec& tf, double unit_distance, std::vector<float>& table) {
+  // Pieces between consecutive breakpoints (0, 1, every point, and where the
+  // opacity crosses the cap): opacity and colour linear on each.
+  const double cap = 1 - GL_OPACITY_CAP_GAP;
+  std::vector<std::vector<std::array<double, 2>>> tables(4);
+  for (auto& p : tf.opacity) tables[0].push_back({p[0], p[1]});
+  for (auto& p : tf.color)
+    for (int ch = 0; ch < 3; ++ch) tables[size_t(1 + ch)].push_back({p[0], p[size_t(1 + ch)]});
+  std::vector<double> br = {0.0, 1.0};
+  for (auto& p : tf.opacity) br.push_back(p[0]);
+  for (auto& p : tf.color) br.push_back(p[0]);
+  for (size_t i = 0; i + 1 < tf.opacity.size(); ++i) {
+    const double a0 = tf.opacity[i][1], a1 = tf.opacity[i + 1][1], u0 = tf.opacity[i][0], u1 = tf.opacity[i + 1][0];
+    if ((a0 < cap) != (a1 < cap) && u1 > u0) br.push_back(u0 + (cap - a0) / (a1 - a0) * (u1 - u0));
+  }
+  std::sort(br.begin(), br.end());
+  br.erase(std::unique(br.begin(), br.end()), br.end());
+  br.erase(std::remove_if(br.begin(), br.end(), [](double u) { return u < 0 || u > 1; }), br.end());
+  auto rho_of = [&](double a) { return -std::log(1 - std::min(a, cap)) / unit_distance; };
+  // Value at u inside piece p (the value after a step at its left end).
+  struct Piece {
+    double u0, u1, v0[4], slope[4];
+  };
+  std::vector<Piece> pieces;
+  for (size_t k = 0; k + 1 < br.size(); ++k) {
+    Piece pc{br[k], br[k + 1], {}, {}};
+    for (size_t t = 0; t < 4; ++t) {
+      pc.v0[t] = tf_table_value(tables[t], br[k], true);
+      pc.slope[t] = (tf_table_value(tables[t], br[k + 1], false) - pc.v0[t]) / (br[k + 1] - br[k]);
+    }
+    pieces.push_back(pc);
+  }
+  // rho and c rho at u in piece p.
+  auto eval = [&](const Piece& pc, double u, double out[4], double c[3]) {
+    const double du = u - pc.u0;
+    const double rho = rho_of(pc.v0[0] + pc.slope[0] * du);
+    out[0] = rho;
+    for (int ch = 0; ch < 3; ++ch) {
+      c[ch] = pc.v0[1 + ch] + pc.slope[1 + ch] * du;
+      out[1 + ch] = c[ch] * rho;
+    }
+  };
+  // Gauss-Legendre, 8 points on [0, 1]: rho is smooth inside a piece.
+  static const double gx[8] = {0.01985507175123188, 0.10166676129318664, 0.2372337950418355, 0.4082826787521751,
+                               0.5917173212478249,  0.7627662049581645,  0.8983332387068134, 0.9801449282487681};
+  static const double gw[8] = {0.05061426814518813, 0.11119051722668724, 0.15685332293894363, 0.18134189168918100,
+                               0.18134189168918100, 0.15685332293894363, 0.11119051722668724, 0.05061426814518813};
+  const int G = GL_PREINT_CELLS;
+  table.assign(size_t(G + 1) * GL_PREINT_STRIDE, 0.0f);
+  double acc[4] = {0, 0, 0, 0};
+  size_t p = 0;
+  for (int e = 0; e <= G; ++e) {
+    const double u = double(e) / G;
+    if (e > 0) {
+      // Integrate over [u_prev, u] piece by piece.
+      const double ua = double(e - 1) / G;
+      for (size_t q = p; q < pieces.size() && pieces[q].u0 < u; ++q) {
+        const double lo = std::max(ua, pieces[q].u0), hi = std::min(u, pieces[q].u1);
+        if (hi <= lo) continue;
+        for (int g = 0; g < 8; ++g) {
+          double v[4], c[3];
+          eval(pieces[q], lo + (hi - lo) * gx[g], v, c);
+          for (int t = 0; t < 4; ++t) acc[t] += (hi - lo) * gw[g] * v[t];
+        }
+      }
+      while (p + 1 < pieces.size() && pieces[p].u1 <= u) ++p;
+    }
+    double v[4], c[3];
+    eval(pieces[p], std::min(u, pieces[p].u1), v, c);
+    float* row = table.data() + size_t(e) * GL_PREINT_STRIDE;
+    for (int t = 0; t < 4; ++t) {
+      const float hi = float(acc[t]);
+      row[t] = hi;
+      row[4 + t] = float(acc[t] - double(hi));
+      row[8 + t] = float(v[t]);
+    }
+    for (int ch = 0; ch < 3; ++ch) row[12 + ch] = float(c[ch]);
+  }
+}
+
 void build_knots(const TransferFunctionSpec& tf, std::vector<float>& knots, std::vector<int>& grid) {
   std::vector<std::vector<std::array<double, 2>>> tables(4);
   for (auto& p : tf.opacity) tables[0].push_back({p[0], p[1]});
@@ -88,6 +168,10 @@ void DeviceTransferFunction::set(ClQueue& q, const TransferFunctionSpec& tf, con
   std::vector<int> grid;
   build_knots(tf, knots, grid);
   const int n_knots = int(knots.size() / GL_KNOT_STRIDE), tf_grid = int(grid.size());
+  // The preintegrated model's table follows the knots (kernels/shared/frame.h).
+  std::vector<float> preint;
+  build_preintegration(tf, unit, preint);
+  knots.insert(knots.end(), preint.begin(), preint.end());
   if (grid.empty()) grid.push_back(0);
   // Every buffer first, then the frame fields: a failed upload changes nothing.
   DeviceBuffer<cl_float> color(q, tf_color, "transfer function colours", CL_MEM_READ_ONLY);
@@ -109,10 +193,10 @@ void DeviceTransferFunction::set(ClQueue& q, const TransferFunctionSpec& tf, con
 }
 
 void set_compositing(const std::string& model, double termination, int quadrature, GlFrame& fr) {
-  if (model != "averaged" && model != "exact")
-    throw InputError("render.optical_model: must be averaged or exact, found " + model);
+  if (model != "averaged" && model != "exact" && model != "preintegrated")
+    throw InputError("render.optical_model: must be preintegrated, averaged or exact, found " + model);
   fr.termination = float(termination);
-  fr.optical_model = model == "exact" ? GL_MODEL_EXACT : GL_MODEL_AVERAGED;
+  fr.optical_model = model == "exact" ? GL_MODEL_EXACT : model == "preintegrated" ? GL_MODEL_PREINTEGRATED : GL_MODEL_AVERAGED;
   fr.quadrature = quadrature;
 }
 

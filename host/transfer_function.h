@@ -17,6 +17,11 @@ namespace gridlight {
 // searches linearly).
 void build_knots(const TransferFunctionSpec& tf, std::vector<float>& knots, std::vector<int>& grid);
 
+// The preintegrated model's table (kernels/shared/frame.h: GL_PREINT_CELLS + 1
+// points of GL_PREINT_STRIDE floats): R and K integrated in double precision
+// piece by piece, rho, c rho and c at each point.
+void build_preintegration(const TransferFunctionSpec& tf, double unit_distance, std::vector<float>& table);
+
 // What "auto" range and unit distance resolve against: the selected scalar's
 // finite range over live nodes and the live nodes' bounding-box diagonal.
 struct ScalarExtent {

@@ -454,7 +454,7 @@ RenderSpec parse_render(const json& v, const std::string& path) {
   need_object(v, path);
   check_keys(v, path, {"optical_model", "termination", "tile", "precision"});
   RenderSpec r;
-  if (const json* m = find(v, "optical_model")) r.optical_model = one_of(*m, child(path, "optical_model"), {"averaged", "exact"});
+  if (const json* m = find(v, "optical_model")) r.optical_model = one_of(*m, child(path, "optical_model"), {"preintegrated", "averaged", "exact"});
   if (const json* t = find(v, "termination"))
     r.termination = number_in(*t, child(path, "termination"), 0, 1, true, false, "in (0, 1]");
   if (const json* t = find(v, "tile")) r.tile = int(integer_in(*t, child(path, "tile"), 1, 256, "in [1, 256]"));

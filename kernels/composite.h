@@ -231,6 +231,84 @@ GL_INLINE void segment_exact(__constant const float* tf_color, __constant const 
   *T_out = T;
 }
 
+/* ---- The "preintegrated" model (docs/SPEC_NOTES.md) ----
+   With u linear along a segment from ua to ub, its optical depth is
+   tau = L (R(ub) - R(ua)) / (ub - ua), R(u) the integral of rho over [0, u];
+   its colour is (c_bar - dc/2) alpha + dc (alpha / tau - T), with the
+   opacity-weighted mean colour c_bar = (K(ub) - K(ua)) / (R(ub) - R(ua)),
+   K the integral of c rho, and dc = c(ub) - c(ua): exact for tau and for
+   c_bar, so splitting a segment changes the result only at third order.
+   R and K come from the host's table (cubic Hermite between its points,
+   the derivatives rho and c rho exact there); beyond u in [0, 1] rho and c
+   are constant, so R and K continue linearly. Segments with |ub - ua| under
+   GL_PREINT_MIN_DU use the trapezoid on rho instead (the difference would
+   cancel). */
+#define GL_PREINT_MIN_DU 1e-4
+
+/* Table values at the hits of a chunk, structure of arrays so the loops over
+   a chunk vectorize: slot 0 holds the hit before the chunk, slot q + 1 hit
+   q, the last slot a clipped segment's start. */
+#define GL_PRE_SLOTS (GL_HIT_CHUNK + 2)
+typedef struct {
+  real hi[4][GL_PRE_SLOTS], lo[4][GL_PRE_SLOTS]; /* R and K (r, g, b) at u, as hi + lo */
+  real rho[GL_PRE_SLOTS], c[3][GL_PRE_SLOTS], u[GL_PRE_SLOTS];
+  int fin[GL_PRE_SLOTS];
+} PreChunk;
+
+GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const real s, PreChunk* v, const int q) {
+  const int fin = fabs(s) <= (real)REAL_MAX;
+  real u = fr.inv_range == 0 ? (real)0 : (s - (real)fr.range0) * (real)fr.inv_range;
+  u = fin ? u : (real)0;
+  const real uc = clamp(u, (real)0, (real)1);
+  const real x = uc * (real)GL_PREINT_CELLS;
+  const int e = min((int)x, GL_PREINT_CELLS - 1);
+  const real f = x - (real)e, f2 = f * f, f3 = f2 * f;
+  const real h01 = (real)3 * f2 - (real)2 * f3, h10 = f3 - (real)2 * f2 + f, h11 = f3 - f2;
+  const real h = (real)1 / (real)GL_PREINT_CELLS, ext = u - uc;
+  __global const float* p0 = tab + GL_PREINT_STRIDE * e;
+  __global const float* p1 = p0 + GL_PREINT_STRIDE;
+  for (int ch = 0; ch < 4; ++ch) {
+    const real hi0 = (real)p0[ch], hi1 = (real)p1[ch], lo0 = (real)p0[4 + ch], lo1 = (real)p1[4 + ch];
+    const real d0 = (real)p0[8 + ch], d1 = (real)p1[8 + ch];
+    const real D = (hi1 - hi0) + (lo1 - lo0);
+    v->hi[ch][q] = hi0;
+    v->lo[ch][q] = lo0 + (h01 * D + h * (h10 * d0 + h11 * d1)) + ext * (ext < 0 ? d0 : d1);
+  }
+  v->rho[q] = (real)p0[8] + f * ((real)p1[8] - (real)p0[8]);
+  for (int ch = 0; ch < 3; ++ch) v->c[ch][q] = (real)p0[12 + ch] + f * ((real)p1[12 + ch] - (real)p0[12 + ch]);
+  v->u[q] = u;
+  v->fin[q] = fin;
+}
+
+/* alpha and premultiplied colour of the segment from slot a to slot b, length len. */
+GL_INLINE void preint_segment(const PreChunk* v, const int a, const int b, const real len, real* alpha, real* c0,
+                              real* c1, real* c2) {
+  const real du = v->u[b] - v->u[a];
+  const real dR = (v->hi[0][b] - v->hi[0][a]) + (v->lo[0][b] - v->lo[0][a]);
+  const int diff = fabs(du) > (real)GL_PREINT_MIN_DU;
+  real tau = diff ? len * dR / du : len * (v->rho[a] + v->rho[b]) * (real)0.5;
+  tau = fmax(tau, (real)0);
+  const real al = GL_ALPHA(tau), T = (real)1 - al;
+  /* alpha / tau - T, by its series for small tau */
+  const real fo = tau < (real)0.05
+                      ? tau * ((real)0.5 - tau * ((real)(1.0 / 3.0) - tau * ((real)0.125 - tau * ((real)(1.0 / 30.0) - tau * (real)(1.0 / 144.0)))))
+                      : al / tau - T;
+  const int ok = v->fin[a] && v->fin[b];
+  const int weighted = diff && dR != 0;
+  real col[3];
+  for (int ch = 0; ch < 3; ++ch) {
+    const real dK = (v->hi[1 + ch][b] - v->hi[1 + ch][a]) + (v->lo[1 + ch][b] - v->lo[1 + ch][a]);
+    const real mean = (real)0.5 * (v->c[ch][a] + v->c[ch][b]);
+    const real cbar = weighted ? clamp(dK / (weighted ? dR : (real)1), (real)0, (real)1) : mean;
+    const real dc = v->c[ch][b] - v->c[ch][a];
+    col[ch] = ok ? (cbar - (real)0.5 * dc) * al + dc * fo : (real)0;
+  }
+  *c0 = col[0];
+  *c1 = col[1];
+  *c2 = col[2];
+  *alpha = ok ? al : (real)0;
+}
+
 /* Everything the compositing walk reads besides the sample's list. */
 typedef struct {
   GlFrame fr;
@@ -330,12 +408,13 @@ typedef struct {
   real t[GL_HIT_CHUNK], s[GL_HIT_CHUNK];
   gl_u32 key[GL_HIT_CHUNK], meta[GL_HIT_CHUNK];
   real rho[GL_HIT_CHUNK], r[GL_HIT_CHUNK], g[GL_HIT_CHUNK], b[GL_HIT_CHUNK], alpha[GL_HIT_CHUNK];
+  real sc[3][GL_HIT_CHUNK]; /* preintegrated: premultiplied colour of the segment ending at each hit */
 } HitChunk;
 
 /* Loads list[k .. k + cnt) into ch; with_tf: also rho, colour and the alpha
    of the segment ending at each hit (the first starts at prev_t, prev_rho). */
 GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, const int cnt, const int with_tf,
-                          const CompositeArgs* a, const real prev_t, const real prev_rho) {
+                          const CompositeArgs* a, const real prev_t, const real prev_rho, PreChunk* pre) {
   for (int q = 0; q < cnt; ++q) {
     const Hit hq = list[k + q];
     ch->t[q] = hq.t;
@@ -344,6 +423,24 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
     ch->meta[q] = hq.meta;
   }
   if (!with_tf) return;
+  if (a->fr.optical_model == GL_MODEL_PREINTEGRATED) {
+    /* pre: slot 0 holds the hit before this chunk; on return, its last hit. */
+    __global const float* tab = a->knots + GL_KNOT_STRIDE * a->fr.n_knots;
+    for (int q = 0; q < cnt; ++q) preint_value(tab, a->fr, ch->s[q], pre, q + 1);
+    for (int q = 0; q < cnt; ++q) {
+      const real tp = q > 0 ? ch->t[q - 1] : prev_t;
+      preint_segment(pre, q, q + 1, ch->t[q] - tp, &ch->alpha[q], &ch->sc[0][q], &ch->sc[1][q], &ch->sc[2][q]);
+    }
+    for (int c4 = 0; c4 < 4; ++c4) {
+      pre->hi[c4][0] = pre->hi[c4][cnt];
+      pre->lo[c4][0] = pre->lo[c4][cnt];
+    }
+    for (int c3 = 0; c3 < 3; ++c3) pre->c[c3][0] = pre->c[c3][cnt];
+    pre->rho[0] = pre->rho[cnt];
+    pre->u[0] = pre->u[cnt];
+    pre->fin[0] = pre->fin[cnt];
+    return;
+  }
   for (int q = 0; q < cnt; ++q)
     tf_fast(a->knots, a->knot_grid, a->fr, ch->s[q], &ch->rho[q], &ch->r[q], &ch->g[q], &ch->b[q]);
   for (int q = 0; q < cnt; ++q) {
@@ -370,9 +467,13 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
   real pt = 0, ps = 0, prho = 0, pc[3] = {0, 0, 0};
   HitChunk ch;
   const int averaged = fr.optical_model == GL_MODEL_AVERAGED;
+  const int preint = fr.optical_model == GL_MODEL_PREINTEGRATED;
+  __global const float* ptab = a->knots + GL_KNOT_STRIDE * fr.n_knots;
+  PreChunk pv; /* preintegrated: table values at the chunk's hits */
+  if (preint && n > 0) preint_value(ptab, fr, list[0].s, &pv, 0);
   for (int k = 0; k < n; ++k) {
     const int j = k % GL_HIT_CHUNK;
-    if (j == 0) load_chunk(&ch, list, k, min(GL_HIT_CHUNK, n - k), averaged && !stopped, a, pt, prho);
+    if (j == 0) load_chunk(&ch, list, k, min(GL_HIT_CHUNK, n - k), (averaged || preint) && !stopped, a, pt, prho, &pv);
     Hit h;
     h.t = ch.t[j];
     h.s = ch.s[j];
@@ -395,7 +496,15 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
       }
       const real len = h.t - ts;
       if (len > 0) {
-        if (fr.optical_model == GL_MODEL_EXACT) {
+        if (preint) {
+          real alpha = ch.alpha[j], col[3] = {ch.sc[0][j], ch.sc[1][j], ch.sc[2][j]};
+          if (ts != pt) { /* clipped at t = 0: the segment from there */
+            preint_value(ptab, fr, ps + (h.s - ps) * ((t0 - pt) / (h.t - pt)), &pv, GL_PRE_SLOTS - 1);
+            preint_segment(&pv, GL_PRE_SLOTS - 1, j + 1, len, &alpha, &col[0], &col[1], &col[2]);
+          }
+          for (int ch3 = 0; ch3 < 3; ++ch3) C[ch3] += T * col[ch3];
+          T *= (real)1 - alpha;
+        } else if (fr.optical_model == GL_MODEL_EXACT) {
           real col[3], Ts;
           segment_exact(a->tf_color, a->tf_opacity, fr, ts == pt ? ps : ps + (h.s - ps) * ((t0 - pt) / (h.t - pt)),
                         h.s, len, col, &Ts);

@@ -9,6 +9,14 @@
 
 #define GL_MODEL_AVERAGED 0
 #define GL_MODEL_EXACT 1
+#define GL_MODEL_PREINTEGRATED 2
+/* The preintegrated model's table follows the knots in the knot buffer:
+   GL_PREINT_CELLS + 1 points u = e / GL_PREINT_CELLS, GL_PREINT_STRIDE floats
+   each: R_hi, K_hi (r, g, b), R_lo, K_lo (r, g, b), rho, c rho (r, g, b),
+   c (r, g, b), 0; R(u) = integral of rho over [0, u], K(u) = integral of c rho,
+   each as a float pair hi + lo. */
+#define GL_PREINT_CELLS 4096
+#define GL_PREINT_STRIDE 16
 
 /* A knot: u, then value and slope per unit u of opacity, red, green, blue. */
 #define GL_KNOT_STRIDE 9
@@ -31,7 +39,7 @@ typedef struct {
   float inv_unit_distance;
   float range0, inv_range; /* u = (s - range0) * inv_range */
   float persp_w, persp_h;  /* perspective: width' and h' of SPEC 4 */
-  gl_i32 optical_model;  /* GL_MODEL_AVERAGED or GL_MODEL_EXACT */
+  gl_i32 optical_model;  /* GL_MODEL_AVERAGED, GL_MODEL_EXACT or GL_MODEL_PREINTEGRATED */
   gl_i32 quadrature;     /* exact model: Gauss-Legendre points per sub-interval (2, 4 or 8) */
   gl_i32 n_knots;        /* averaged model: merged transfer-function knots (GL_KNOT_STRIDE floats each) */
   gl_i32 tf_grid;        /* cells of the uniform knot index over u in [0, 1]; 0: search linearly */

@@ -266,6 +266,7 @@ Image render_mesh(const Scene& scene, const RefMesh& mesh, ReferenceStats* stats
   }
   auto u_of = [&](double s) { return r1 > r0 ? (s - r0) / (r1 - r0) : 0.0; };
   const bool exact = scene.render.optical_model == "exact";
+  const bool preint = scene.render.optical_model == "preintegrated";
   std::vector<double> breaks = cu;
   breaks.push_back(0.0);
   breaks.push_back(1.0);
@@ -503,7 +504,47 @@ Image render_mesh(const Scene& scene, const RefMesh& mesh, ReferenceStats* stats
             T *= std::exp(-tau);
             z = std::min(z, t0);
             if (1 - T >= scene.render.termination) stopped = true;
-          } else if (len > 0 && exact) {
+          } else if (len > 0 && preint && std::isfinite(s0) && std::isfinite(cur.s)) {
+            // docs/SPEC_NOTES.md: tau and the opacity-weighted mean colour
+            // integrated (8-point Gauss-Legendre on each piece between
+            // transfer-function breakpoints), then the second-order colour.
+            const double ua = u_of(s0), ub = u_of(cur.s);
+            std::vector<double> cuts = {0.0, 1.0};
+            for (double b : breaks)
+              if (ub != ua) {
+                const double f = (b - ua) / (ub - ua);
+                if (f > 0 && f < 1) cuts.push_back(f);
+              }
+            std::sort(cuts.begin(), cuts.end());
+            static const double gx[8] = {0.01985507175123188, 0.10166676129318664, 0.2372337950418355,
+                                         0.4082826787521751,  0.5917173212478249,  0.7627662049581645,
+                                         0.8983332387068134,  0.9801449282487681};
+            static const double gw[8] = {0.05061426814518813, 0.11119051722668724, 0.15685332293894363,
+                                         0.18134189168918100, 0.18134189168918100, 0.15685332293894363,
+                                         0.11119051722668724, 0.05061426814518813};
+            double irho = 0, ik[3] = {0, 0, 0};
+            for (size_t pc = 0; pc + 1 < cuts.size(); ++pc)
+              for (int g = 0; g < 8; ++g) {
+                const double f = cuts[pc] + (cuts[pc + 1] - cuts[pc]) * gx[g], w = (cuts[pc + 1] - cuts[pc]) * gw[g];
+                double rho, c[3];
+                lookup(s0 + (cur.s - s0) * f, &rho, c);
+                irho += w * rho;
+                for (int ch = 0; ch < 3; ++ch) ik[ch] += w * c[ch] * rho;
+              }
+            double r0, r1, c0[3], c1[3];
+            lookup(s0, &r0, c0);
+            lookup(cur.s, &r1, c1);
+            const double tau = len * irho, T1 = std::exp(-tau), alpha = 1 - T1;
+            const double fo = tau < 1e-3 ? tau / 2 - tau * tau / 3 : alpha / tau - T1;
+            for (int ch = 0; ch < 3; ++ch) {
+              const double cbar = irho > 0 ? std::clamp(ik[ch] / irho, 0.0, 1.0) : (c0[ch] + c1[ch]) / 2;
+              const double dc = c1[ch] - c0[ch];
+              C[ch] += T * ((cbar - dc / 2) * alpha + dc * fo);
+            }
+            T *= T1;
+            z = std::min(z, t0);
+            if (1 - T >= scene.render.termination) stopped = true;
+          } else if (len > 0 && (exact || preint)) {
             z = std::min(z, t0);  // a transparent (non-finite) segment
           } else if (len > 0) {
             double rho0, rho1, c0[3], c1[3];
