@@ -74,7 +74,7 @@ TEST(SceneDefaults, FilledWhenLeftOut) {
   EXPECT_EQ(s.image.background, (std::array<double, 3>{0, 0, 0}));
   EXPECT_EQ(s.image.samples_per_pixel, 1);
 
-  EXPECT_EQ(s.render.optical_model, "averaged");
+  EXPECT_EQ(s.render.optical_model, "preintegrated");
   EXPECT_EQ(s.render.termination, 0.999);
   EXPECT_EQ(s.render.tile, 16);
   EXPECT_EQ(s.render.precision, "float");
@@ -279,7 +279,7 @@ TEST(SceneErrors, WrongTypes) {
   EXPECT_HAS(error_with("geometry=[{}]"), "geometry.0.file: required key is missing");
   EXPECT_HAS(error_with("transfer_function.color=3"), "transfer_function.color: must be a list of [u, r, g, b] points");
   EXPECT_HAS(error_with("render.precision=\"half\""), "render.precision: must be one of float, double, found \"half\"");
-  EXPECT_HAS(error_with("render.optical_model=\"avg\""), "render.optical_model: must be one of averaged, exact");
+  EXPECT_HAS(error_with("render.optical_model=\"avg\""), "render.optical_model: must be one of preintegrated, averaged, exact");
   EXPECT_HAS(error_with("camera.projection=\"fisheye\""), "camera.projection: must be one of orthographic, perspective");
   EXPECT_HAS(parse_error(json::array()), "scene: must be a JSON object");
   EXPECT_HAS(parse_error(json::object()), "data: required key is missing");

@@ -80,7 +80,7 @@ TEST(ExactModel, DoublingTheQuadratureChangesNoChannelBeyond1e4) {
 TEST(Precision, FloatAndDoubleDifferByAtMost1e3OnTheAnchors) {
   if (!test::shared_available()) GTEST_SKIP() << "../shared not present";
   for (const char* name : {"bluntfin_anchor.json", "post_anchor.json"})
-    for (const char* model : {"averaged", "exact"}) {
+    for (const char* model : {"preintegrated", "averaged", "exact"}) {
       SCOPED_TRACE(std::string(name) + " " + model);
       Scene sf = anchor(name, 128, {std::string("render.optical_model=") + model});
       Scene sd = anchor(name, 128, {std::string("render.optical_model=") + model, "render.precision=double"});

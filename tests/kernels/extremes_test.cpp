@@ -85,7 +85,7 @@ Cmp compare_reference(const Scene& s, const SceneData& d, Image* kernel_image = 
 }
 
 void expect_reference(const json& j, const SceneData& d) {
-  for (const char* model : {"averaged", "exact"}) {
+  for (const char* model : {"preintegrated", "averaged", "exact"}) {
     SCOPED_TRACE(model);
     json jj = j;
     jj["render"]["optical_model"] = model;

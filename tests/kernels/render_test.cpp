@@ -513,7 +513,7 @@ TEST(RenderKernel, RayStopsWhenOneMinusTReachesTheTerminationExactly) {
   // value the ray must still stop there; one float step above it, it must go
   // on and collect more.
   SceneData d = make_data({box_block(5, 5, 6, -1, 1, -1, 1, -1, 1, 0.04)});
-  for (const char* model : {"averaged", "exact"}) {
+  for (const char* model : {"preintegrated", "averaged", "exact"}) {
     SCOPED_TRACE(model);
     json j = base_scene(16, 16);
     j["camera"] = {{"position", {0.2, 0.1, 5}}, {"focal_point", {0, 0, 0}}, {"view_up", {0, 1, 0}},

@@ -50,7 +50,7 @@ TEST(TwoPhase, RecompositeIsBitIdenticalToAFreshFullRender) {
       EXPECT_TRUE(again.stats.recomposited);
       EXPECT_TRUE(same_bits(first.image, again.image));
       // New transfer function, model and termination versus a fresh full render.
-      for (const char* model : {"averaged", "exact"}) {
+      for (const char* model : {"preintegrated", "averaged", "exact"}) {
         two.set_transfer_function(other_tf());
         two.set_compositing(model, 1.0);
         RenderResult re = two.recomposite();
@@ -88,6 +88,7 @@ TEST(TwoPhase, ListsThatDoNotFitFallBackToFullRenders) {
     Scene s2 = s;
     s2.transfer_function = other_tf();
     s2.render.termination = 1.0;
+    s2.render.optical_model = "averaged";
     RenderResult full = render_scene(device(), s2, d);
     EXPECT_TRUE(same_bits(re.image, full.image));
   } catch (const DeviceError& e) {

@@ -329,7 +329,7 @@ TEST(UnstructuredRender, DegenerateHexahedraRenderLikeTrueWedges) {
 
 TEST(UnstructuredRender, TetrahedraMatchTheReference) {
   const SceneData d = mesh_data(tets(4).b);
-  for (const char* model : {"averaged", "exact"}) {
+  for (const char* model : {"preintegrated", "averaged", "exact"}) {
     SCOPED_TRACE(model);
     json j = base_scene(40, 36);
     j["render"]["optical_model"] = model;
