@@ -35,7 +35,8 @@ JSON
 
 bf="$shared/scenes/bluntfin_anchor.json"
 post="$shared/scenes/post_anchor.json"
-# name | scene | extra arguments
+# name | scene | extra arguments (the demo scene now defaults to the preintegrated
+# model, which 39c5d1c does not know: its cases pin the averaged model)
 cases=(
   "bluntfin-512|$bf|"
   "bluntfin-exact|$bf|--set render.optical_model=exact"
@@ -46,8 +47,8 @@ cases=(
   "bluntfin-auto-camera|$bf|--set camera={} --set image.width=300 --set image.height=200"
   "post-512|$post|"
   "post-exact-double|$post|--set render.optical_model=exact --set render.precision=double --set image.width=256 --set image.height=256"
-  "demo|demo|"
-  "demo-perspective-inside|demo|--set camera={\"projection\":\"perspective\",\"position\":[0.2,0.1,0.3],\"focal_point\":[0.2,0.1,-1],\"view_angle\":70}"
+  "demo|demo|--set render.optical_model=averaged"
+  "demo-perspective-inside|demo|--set render.optical_model=averaged --set camera={\"projection\":\"perspective\",\"position\":[0.2,0.1,0.3],\"focal_point\":[0.2,0.1,-1],\"view_angle\":70}"
 )
 fail=0
 n=0
