@@ -86,6 +86,11 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
                     {"render", median(render)},       {"frame", median(frame)},   {"frame_wall", median(frame_wall)},
                     {"view_change", median(view_change)}, {"view_change_repeat", median(view_repeat)}};
   if (!tf_only.empty()) j["median_ms"]["tf_only"] = median(tf_only);
+  // The fastest of each, for A/B comparisons on a shared machine (other
+  // tenants only ever add time).
+  auto fastest = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); };
+  j["min_ms"] = {{"render", fastest(render)}, {"frame", fastest(frame)}};
+  if (!tf_only.empty()) j["min_ms"]["tf_only"] = fastest(tf_only);
   // Median over the rotated views of (view change) / (repeated frame of that view).
   j["view_change_per_frame"] = median(ratio);
   j["rotate_degrees"] = options.rotate_degrees;
