@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
     ref_scene.render.termination = 1;
     std::fprintf(stderr, "%s: reference (exact, double, 64 spp, termination 1)...\n", name);
     const Image ref = render_scene(rt, ref_scene, data).image;
-    for (const char* model : {"averaged", "exact"})
+    for (const char* model : {"averaged", "preintegrated", "exact"})
       for (int spp : {1, 4, 16})
         for (const char* precision : {"float", "double"})
           for (double term : {0.99, 0.999, 1.0}) {

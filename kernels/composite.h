@@ -292,14 +292,15 @@ GL_INLINE void preint_segment(const PreChunk* v, const int a, const int b, const
   /* alpha / tau - T, by its series for small tau */
   const real fo = tau < (real)0.05
                       ? tau * ((real)0.5 - tau * ((real)(1.0 / 3.0) - tau * ((real)0.125 - tau * ((real)(1.0 / 30.0) - tau * (real)(1.0 / 144.0)))))
-                      : al / tau - T;
+                      : al / fmax(tau, (real)0.05) - T;
   const int ok = v->fin[a] && v->fin[b];
   const int weighted = diff && dR != 0;
+  const real inv_dR = (real)1 / (weighted ? dR : (real)1); /* one division for the three channels */
   real col[3];
   for (int ch = 0; ch < 3; ++ch) {
     const real dK = (v->hi[1 + ch][b] - v->hi[1 + ch][a]) + (v->lo[1 + ch][b] - v->lo[1 + ch][a]);
     const real mean = (real)0.5 * (v->c[ch][a] + v->c[ch][b]);
-    const real cbar = weighted ? clamp(dK / (weighted ? dR : (real)1), (real)0, (real)1) : mean;
+    const real cbar = weighted ? clamp(dK * inv_dR, (real)0, (real)1) : mean;
     const real dc = v->c[ch][b] - v->c[ch][a];
     col[ch] = ok ? (cbar - (real)0.5 * dc) * al + dc * fo : (real)0;
   }
