@@ -34,27 +34,29 @@ GL_INLINE int tf_interval(__constant const float* pts, const int n, const int st
 GL_INLINE float gl_log(float x) {
   /* x = m 2^e with m in [sqrt(1/2), sqrt(2)); x is positive and normal here */
   const int bits = as_int(x);
-  int e = ((bits >> 23) & 0xff) - 127;
-  float m = as_float((bits & 0x007fffff) | 0x3f800000); /* [1, 2) */
-  if (m > 1.41421356f) {
-    m *= 0.5f;
-    e += 1;
-  }
+  const float m1 = as_float((bits & 0x007fffff) | 0x3f800000); /* [1, 2) */
+  const int big = m1 > 1.41421356f; /* selects, not branches: loops over it vectorize */
+  const int e = ((bits >> 23) & 0xff) - 127 + big;
+  const float m = big ? m1 * 0.5f : m1;
   const float s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
   const float p = 2.0f * s * (1.0f + s2 * (1.0f / 3.0f + s2 * (0.2f + s2 * (1.0f / 7.0f + s2 * (1.0f / 9.0f)))));
   return p + (float)e * 0.69314718f;
 }
-GL_INLINE float gl_exp(float x) {
-  if (x < -87.0f) return 0.0f;
+GL_INLINE float gl_exp(float x0) {
+  /* Both sides computed and one selected (no branch), with x clamped so the
+     unused side stays finite: the same bits as the branch would give. */
+  const float x = fmax(x0, -87.0f);
   const float n = (float)(int)(x * 1.44269504f - 0.5f); /* x <= 0 here: round to nearest by truncation */
   const float r = (x - n * 0.693359375f) + n * 2.12194440e-4f;
   const float p = 1.0f + r * (1.0f + r * (0.5f + r * (1.0f / 6.0f + r * (1.0f / 24.0f + r * (1.0f / 120.0f + r * (1.0f / 720.0f))))));
-  return p * as_float(((int)n + 127) << 23); /* n in [-126, 0] here */
+  const float v = p * as_float(((int)n + 127) << 23); /* n in [-126, 0] here */
+  return x0 < -87.0f ? 0.0f : v;
 }
 /* 1 - exp(-x) for x >= 0 without cancellation for small x. */
 GL_INLINE float gl_one_minus_exp_neg(float x) {
-  if (x < 0.0625f) return x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f - x * (1.0f / 720.0f))))));
-  return 1.0f - gl_exp(-x);
+  const float small = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f - x * (1.0f / 720.0f))))));
+  const float large = 1.0f - gl_exp(-x);
+  return x < 0.0625f ? small : large;
 }
 #define GL_LOG gl_log
 #define GL_ALPHA gl_one_minus_exp_neg
@@ -65,24 +67,18 @@ GL_INLINE float gl_one_minus_exp_neg(float x) {
 
 /* Averaged model lookup through the merged knot table: between two knots
    opacity and colour are both linear; a uniform index over u finds the
-   interval in one step (the host sizes it so). Branch-free, so the loop that
-   calls it over a chunk of hits vectorizes. */
-GL_INLINE void tf_fast(__global const float* knots, __global const int* grid, const GlFrame fr, const real s, real* rho,
-                    real* r, real* g, real* b) {
-#ifdef GL_EXPERIMENT_FLAT_TF
-  *rho = s; *r = s; *g = s; *b = s; return;
-#endif
-  const int finite = fabs(s) <= (real)REAL_MAX; /* false for NaN and Inf */
-  float u = (float)((s - (real)fr.range0) * (real)fr.inv_range);
-  u = (fr.inv_range == 0 || !finite) ? 0.0f : clamp(u, 0.0f, 1.0f);
-  int i;
-  if (fr.tf_grid > 0) {
-    i = grid[min((int)(u * (float)fr.tf_grid), fr.tf_grid - 1)];
-    i = (i + 1 < fr.n_knots && knots[GL_KNOT_STRIDE * (i + 1)] <= u) ? i + 1 : i;
-  } else {
-    i = 0;
-    for (int k = 1; k < fr.n_knots; ++k) i = knots[GL_KNOT_STRIDE * k] <= u ? k : i;
-  }
+   interval in one step (the host sizes it so). */
+
+/* The knot interval holding u through the uniform index (fr.tf_grid > 0);
+   the next knot is read at a clamped index, so no load hangs on a branch. */
+GL_INLINE int tf_grid_knot(__global const float* knots, __global const int* grid, const GlFrame fr, const float u) {
+  const int i = grid[min((int)(u * (float)fr.tf_grid), fr.tf_grid - 1)];
+  const int next = min(i + 1, fr.n_knots - 1);
+  return (i + 1 < fr.n_knots && knots[GL_KNOT_STRIDE * next] <= u) ? i + 1 : i;
+}
+
+GL_INLINE void tf_knot_eval(__global const float* knots, const GlFrame fr, const int finite, const float u,
+                            const int i, real* rho, real* r, real* g, real* b) {
   __global const float* kn = knots + GL_KNOT_STRIDE * i;
   const float du = u - kn[0];
   const float a = kn[1] + du * kn[2];
@@ -91,6 +87,40 @@ GL_INLINE void tf_fast(__global const float* knots, __global const int* grid, co
   *r = finite ? (real)(kn[3] + du * kn[4]) : (real)0;
   *g = finite ? (real)(kn[5] + du * kn[6]) : (real)0;
   *b = finite ? (real)(kn[7] + du * kn[8]) : (real)0;
+}
+
+GL_INLINE float tf_u(const GlFrame fr, const real s, const int finite) {
+  const float u = (float)((s - (real)fr.range0) * (real)fr.inv_range);
+  return (fr.inv_range == 0 || !finite) ? 0.0f : clamp(u, 0.0f, 1.0f);
+}
+
+GL_INLINE void tf_fast(__global const float* knots, __global const int* grid, const GlFrame fr, const real s, real* rho,
+                       real* r, real* g, real* b) {
+#ifdef GL_EXPERIMENT_FLAT_TF
+  *rho = s; *r = s; *g = s; *b = s; return;
+#endif
+  const int finite = fabs(s) <= (real)REAL_MAX; /* false for NaN and Inf */
+  const float u = tf_u(fr, s, finite);
+  int i;
+  if (fr.tf_grid > 0) {
+    i = tf_grid_knot(knots, grid, fr, u);
+  } else {
+    i = 0;
+    for (int k = 1; k < fr.n_knots; ++k) i = knots[GL_KNOT_STRIDE * k] <= u ? k : i;
+  }
+  tf_knot_eval(knots, fr, finite, u, i, rho, r, g, b);
+}
+
+/* tf_fast with the uniform index (fr.tf_grid > 0): no branch, so a loop
+   over a chunk of hits vectorizes; the same bits as tf_fast. */
+GL_INLINE void tf_fast_grid(__global const float* knots, __global const int* grid, const GlFrame fr, const real s,
+                            real* rho, real* r, real* g, real* b) {
+#ifdef GL_EXPERIMENT_FLAT_TF
+  *rho = s; *r = s; *g = s; *b = s; return;
+#endif
+  const int finite = fabs(s) <= (real)REAL_MAX;
+  const float u = tf_u(fr, s, finite);
+  tf_knot_eval(knots, fr, finite, u, tf_grid_knot(knots, grid, fr, u), rho, r, g, b);
 }
 
 /* ---- The "exact" optical model (SPEC 6) ----
@@ -442,12 +472,17 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
     pre->fin[0] = pre->fin[cnt];
     return;
   }
-  for (int q = 0; q < cnt; ++q)
-    tf_fast(a->knots, a->knot_grid, a->fr, ch->s[q], &ch->rho[q], &ch->r[q], &ch->g[q], &ch->b[q]);
-  for (int q = 0; q < cnt; ++q) {
-    const real rp = q > 0 ? ch->rho[q - 1] : prev_rho, tp = q > 0 ? ch->t[q - 1] : prev_t;
-    ch->alpha[q] = GL_ALPHA((rp + ch->rho[q]) * (real)0.5 * (ch->t[q] - tp));
-  }
+#ifndef GL_EXPERIMENT_SCALAR_TF
+  if (a->fr.tf_grid > 0) {
+    for (int q = 0; q < cnt; ++q)
+      tf_fast_grid(a->knots, a->knot_grid, a->fr, ch->s[q], &ch->rho[q], &ch->r[q], &ch->g[q], &ch->b[q]);
+  } else
+#endif
+    for (int q = 0; q < cnt; ++q)
+      tf_fast(a->knots, a->knot_grid, a->fr, ch->s[q], &ch->rho[q], &ch->r[q], &ch->g[q], &ch->b[q]);
+  /* the first hit's segment starts before the chunk; the others' loop has no select, and vectorizes */
+  ch->alpha[0] = GL_ALPHA((prev_rho + ch->rho[0]) * (real)0.5 * (ch->t[0] - prev_t));
+  for (int q = 1; q < cnt; ++q) ch->alpha[q] = GL_ALPHA((ch->rho[q - 1] + ch->rho[q]) * (real)0.5 * (ch->t[q] - ch->t[q - 1]));
 }
 
 /* Front-to-back compositing of one sample's sorted intersection list
