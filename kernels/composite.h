@@ -275,10 +275,12 @@ GL_INLINE void segment_exact(__constant const float* tf_color, __constant const 
    cancel). */
 #define GL_PREINT_MIN_DU 1e-4
 
-/* Table values at the hits of a chunk, structure of arrays so the loops over
-   a chunk vectorize: slot 0 holds the hit before the chunk, slot q + 1 hit
-   q, the last slot a clipped segment's start. */
-#define GL_PRE_SLOTS (GL_HIT_CHUNK + 2)
+/* Table values at a group of GL_PRE_GROUP hits, structure of arrays so the
+   loops over a group vectorize: slot 0 holds the hit before the group, slot
+   q + 1 hit q, the last two a clipped segment's ends. Groups are small: every
+   work-item of a tile (up to 1024) has its own copy on PoCL's thread stack. */
+#define GL_PRE_GROUP 8
+#define GL_PRE_SLOTS (GL_PRE_GROUP + 3)
 typedef struct {
   real hi[4][GL_PRE_SLOTS], lo[4][GL_PRE_SLOTS]; /* R and K (r, g, b) at u, as hi + lo */
   real rho[GL_PRE_SLOTS], c[3][GL_PRE_SLOTS], u[GL_PRE_SLOTS];
@@ -439,7 +441,6 @@ typedef struct {
   real t[GL_HIT_CHUNK], s[GL_HIT_CHUNK];
   gl_u32 key[GL_HIT_CHUNK], meta[GL_HIT_CHUNK];
   real rho[GL_HIT_CHUNK], r[GL_HIT_CHUNK], g[GL_HIT_CHUNK], b[GL_HIT_CHUNK], alpha[GL_HIT_CHUNK];
-  real sc[3][GL_HIT_CHUNK]; /* preintegrated: premultiplied colour of the segment ending at each hit */
 } HitChunk;
 
 /* Loads list[k .. k + cnt) into ch; with_tf: also rho, colour and the alpha
@@ -457,19 +458,24 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
   if (a->fr.optical_model == GL_MODEL_PREINTEGRATED) {
     /* pre: slot 0 holds the hit before this chunk; on return, its last hit. */
     __global const float* tab = a->knots + GL_KNOT_STRIDE * a->fr.n_knots;
-    for (int q = 0; q < cnt; ++q) preint_value(tab, a->fr, ch->s[q], pre, q + 1);
-    for (int q = 0; q < cnt; ++q) {
-      const real tp = q > 0 ? ch->t[q - 1] : prev_t;
-      preint_segment(pre, q, q + 1, ch->t[q] - tp, &ch->alpha[q], &ch->sc[0][q], &ch->sc[1][q], &ch->sc[2][q]);
+    /* r, g, b: the premultiplied colour of the segment ending at each hit */
+    for (int g0 = 0; g0 < cnt; g0 += GL_PRE_GROUP) {
+      const int gn = min(GL_PRE_GROUP, cnt - g0);
+      for (int q = 0; q < gn; ++q) preint_value(tab, a->fr, ch->s[g0 + q], pre, q + 1);
+      for (int q = 0; q < gn; ++q) {
+        const real tp = g0 + q > 0 ? ch->t[g0 + q - 1] : prev_t;
+        preint_segment(pre, q, q + 1, ch->t[g0 + q] - tp, &ch->alpha[g0 + q], &ch->r[g0 + q], &ch->g[g0 + q],
+                       &ch->b[g0 + q]);
+      }
+      for (int c4 = 0; c4 < 4; ++c4) {
+        pre->hi[c4][0] = pre->hi[c4][gn];
+        pre->lo[c4][0] = pre->lo[c4][gn];
+      }
+      for (int c3 = 0; c3 < 3; ++c3) pre->c[c3][0] = pre->c[c3][gn];
+      pre->rho[0] = pre->rho[gn];
+      pre->u[0] = pre->u[gn];
+      pre->fin[0] = pre->fin[gn];
     }
-    for (int c4 = 0; c4 < 4; ++c4) {
-      pre->hi[c4][0] = pre->hi[c4][cnt];
-      pre->lo[c4][0] = pre->lo[c4][cnt];
-    }
-    for (int c3 = 0; c3 < 3; ++c3) pre->c[c3][0] = pre->c[c3][cnt];
-    pre->rho[0] = pre->rho[cnt];
-    pre->u[0] = pre->u[cnt];
-    pre->fin[0] = pre->fin[cnt];
     return;
   }
 #ifndef GL_EXPERIMENT_SCALAR_TF
@@ -533,10 +539,11 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
       const real len = h.t - ts;
       if (len > 0) {
         if (preint) {
-          real alpha = ch.alpha[j], col[3] = {ch.sc[0][j], ch.sc[1][j], ch.sc[2][j]};
+          real alpha = ch.alpha[j], col[3] = {ch.r[j], ch.g[j], ch.b[j]};
           if (ts != pt) { /* clipped at t = 0: the segment from there */
-            preint_value(ptab, fr, ps + (h.s - ps) * ((t0 - pt) / (h.t - pt)), &pv, GL_PRE_SLOTS - 1);
-            preint_segment(&pv, GL_PRE_SLOTS - 1, j + 1, len, &alpha, &col[0], &col[1], &col[2]);
+            preint_value(ptab, fr, ps + (h.s - ps) * ((t0 - pt) / (h.t - pt)), &pv, GL_PRE_SLOTS - 2);
+            preint_value(ptab, fr, h.s, &pv, GL_PRE_SLOTS - 1);
+            preint_segment(&pv, GL_PRE_SLOTS - 2, GL_PRE_SLOTS - 1, len, &alpha, &col[0], &col[1], &col[2]);
           }
           for (int ch3 = 0; ch3 < 3; ++ch3) C[ch3] += T * col[ch3];
           T *= (real)1 - alpha;

@@ -177,23 +177,33 @@ TEST(RenderKernel, BitIdenticalAcrossTileSizesAndWorkerCounts) {
   json j = base_scene(70, 50);
   j["image"]["samples_per_pixel"] = 4;
   j["camera"] = {{"position", {2, 3, 5}}, {"focal_point", {0, 0, 0}}, {"view_up", {0, 1, 0}}, {"parallel_scale", 1.6}};
-  Image first;
-  bool have = false;
-  for (int tile : {8, 16, 32})
-    for (uint32_t workers : {1u, 2u, 3u}) {
-      RenderOptions opts;
-      opts.workers = workers;
-      j["render"]["tile"] = tile;
-      Image img = render_scene(device(), parse_scene(j, ""), d, opts).image;
-      if (!have) {
-        first = img;
-        have = true;
-        continue;
+  // Every model in double too: 32x32 tiles are 1024 work-items, each with its
+  // private compositing chunks on PoCL's thread stack (a 7 KiB chunk once
+  // overflowed it in double precision).
+  for (const auto& [model, precision] : std::vector<std::pair<std::string, std::string>>{
+           {"preintegrated", "float"}, {"preintegrated", "double"}, {"averaged", "double"}, {"exact", "double"}}) {
+    SCOPED_TRACE(model + " " + precision);
+    j["render"]["optical_model"] = model;
+    j["render"]["precision"] = precision;
+    Image first;
+    bool have = false;
+    for (int tile : {8, 16, 32})
+      for (uint32_t workers : {1u, 2u, 3u}) {
+        RenderOptions opts;
+        opts.workers = workers;
+        j["render"]["tile"] = tile;
+        Image img = render_scene(device(), parse_scene(j, ""), d, opts).image;
+        if (!have) {
+          first = img;
+          have = true;
+          continue;
+        }
+        ASSERT_EQ(img.rgba.size(), first.rgba.size());
+        EXPECT_EQ(std::memcmp(img.rgba.data(), first.rgba.data(), img.rgba.size() * sizeof(float)), 0)
+            << "tile " << tile << ", workers " << workers;
       }
-      ASSERT_EQ(img.rgba.size(), first.rgba.size());
-      EXPECT_EQ(std::memcmp(img.rgba.data(), first.rgba.data(), img.rgba.size() * sizeof(float)), 0)
-          << "tile " << tile << ", workers " << workers;
-    }
+    EXPECT_GT(test::mean_alpha(first), 0.01);
+  }
 }
 
 TEST(RenderKernel, IblankVoidIsEmptyAndMatchesReference) {
