@@ -122,9 +122,11 @@ TEST(Renderer, ProgressCallbackCancelsAndTheRendererStaysUsable) {
   const SceneData d = load_scene_data(s);
   Renderer live(device(), s, d);
   std::vector<double> seen;
+  // Cancelled at the first tile batch's report (after set-up's 0.05 and 0.1):
+  // later batches are sized by time, so their count depends on the machine.
   EXPECT_THROW(live.render([&](double f) {
     seen.push_back(f);
-    return f < 0.3;
+    return f <= 0.1;
   }),
                Cancelled);
   ASSERT_FALSE(seen.empty());
