@@ -28,12 +28,15 @@ Scene anchor(const std::string& name, int size, std::vector<std::string> sets) {
 
 }  // namespace
 
+// The exact and the preintegrated model (tests/kernels/preintegrated_test.cpp
+// has the rest of the latter's tests).
 TEST(ExactModel, MatchesReferenceOnAnchorsAt64) {
   if (!test::shared_available()) GTEST_SKIP() << "../shared not present";
+  for (const char* model : {"exact", "preintegrated"})
   for (const char* name : {"bluntfin_anchor.json", "post_anchor.json"})
     for (const char* precision : {"float", "double"}) {
-      SCOPED_TRACE(std::string(name) + " " + precision);
-      Scene s = anchor(name, 64, {"render.optical_model=exact", std::string("render.precision=") + precision});
+      SCOPED_TRACE(std::string(model) + " " + name + " " + precision);
+      Scene s = anchor(name, 64, {std::string("render.optical_model=") + model, std::string("render.precision=") + precision});
       SceneData d = load_scene_data(s);
       const test::VersusReference v = test::versus_reference(s, d);
       const Image &k = v.kernel, &r = v.reference;
@@ -43,8 +46,8 @@ TEST(ExactModel, MatchesReferenceOnAnchorsAt64) {
       Scene sa = s;
       sa.render.optical_model = "averaged";
       Image a = render_scene(device(), sa, d).image;
-      std::printf("%s %s: exact vs reference rmse %.3g max %.3g; averaged vs exact reference rmse %.3g max %.3g\n",
-                  name, precision, rmse(k, r), max_abs(k, r), rmse(a, r), max_abs(a, r));
+      std::printf("%s %s %s: model vs reference rmse %.3g max %.3g; averaged vs the model's reference rmse %.3g max %.3g\n",
+                  model, name, precision, rmse(k, r), max_abs(k, r), rmse(a, r), max_abs(a, r));
       EXPECT_GT(max_abs(a, r), 4 * max_abs(k, r));
     }
 }

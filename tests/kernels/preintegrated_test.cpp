@@ -74,19 +74,8 @@ SceneData slab(int n) {
 
 }  // namespace
 
-TEST(PreintegratedModel, MatchesReferenceOnAnchorsAt64) {
-  if (!test::shared_available()) GTEST_SKIP() << "../shared not present";
-  for (const char* name : {"bluntfin_anchor.json", "post_anchor.json"})
-    for (const char* precision : {"float", "double"}) {
-      SCOPED_TRACE(std::string(name) + " " + precision);
-      Scene s = anchor(name, 64, {"render.optical_model=preintegrated", std::string("render.precision=") + precision});
-      SceneData d = load_scene_data(s);
-      const test::VersusReference v = test::versus_reference(s, d);
-      EXPECT_GT(test::mean_alpha(v.reference), 0.05);
-      std::printf("%s %s: preintegrated vs reference rmse %.3g max %.3g\n", name, precision, v.rmse, v.max_abs);
-      test::expect_reference_tolerance(v);
-    }
-}
+// Against the host reference on the anchors: ExactModel.MatchesReferenceOnAnchorsAt64
+// (tests/kernels/accuracy_test.cpp) runs both models.
 
 TEST(PreintegratedModel, SteepTransferFunctionMatchesReference) {
   if (!test::shared_available()) GTEST_SKIP() << "../shared not present";
