@@ -312,15 +312,23 @@ GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const r
   v->fin[q] = fin;
 }
 
-/* alpha and premultiplied colour of the segment from slot a to slot b, length len. */
-GL_INLINE void preint_segment(const PreChunk* v, const int a, const int b, const real len, real* alpha, real* c0,
-                              real* c1, real* c2) {
+/* A segment from slot a to slot b in three steps, each its own loop over a
+   group (the middle one, exp, vectorizes like the averaged model's alpha):
+   its optical depth, alpha = 1 - exp(-tau), then alpha and colour. */
+GL_INLINE real preint_tau(const PreChunk* v, const int a, const int b, const real len) {
   const real du = v->u[b] - v->u[a];
   const real dR = (v->hi[0][b] - v->hi[0][a]) + (v->lo[0][b] - v->lo[0][a]);
   const int diff = fabs(du) > (real)GL_PREINT_MIN_DU;
-  real tau = diff ? len * dR / du : len * (v->rho[a] + v->rho[b]) * (real)0.5;
-  tau = fmax(tau, (real)0);
-  const real al = GL_ALPHA(tau), T = (real)1 - al;
+  const real tau = diff ? len * dR / du : len * (v->rho[a] + v->rho[b]) * (real)0.5;
+  return fmax(tau, (real)0);
+}
+
+GL_INLINE void preint_colour(const PreChunk* v, const int a, const int b, const real tau, const real al, real* alpha,
+                             real* c0, real* c1, real* c2) {
+  const real du = v->u[b] - v->u[a];
+  const real dR = (v->hi[0][b] - v->hi[0][a]) + (v->lo[0][b] - v->lo[0][a]);
+  const int diff = fabs(du) > (real)GL_PREINT_MIN_DU;
+  const real T = (real)1 - al;
   /* alpha / tau - T, by its series for small tau */
   const real fo = tau < (real)0.05
                       ? tau * ((real)0.5 - tau * ((real)(1.0 / 3.0) - tau * ((real)0.125 - tau * ((real)(1.0 / 30.0) - tau * (real)(1.0 / 144.0)))))
@@ -340,6 +348,13 @@ GL_INLINE void preint_segment(const PreChunk* v, const int a, const int b, const
   *c1 = col[1];
   *c2 = col[2];
   *alpha = ok ? al : (real)0;
+}
+
+/* alpha and premultiplied colour of the segment from slot a to slot b, length len. */
+GL_INLINE void preint_segment(const PreChunk* v, const int a, const int b, const real len, real* alpha, real* c0,
+                              real* c1, real* c2) {
+  const real tau = preint_tau(v, a, b, len);
+  preint_colour(v, a, b, tau, GL_ALPHA(tau), alpha, c0, c1, c2);
 }
 
 /* Everything the compositing walk reads besides the sample's list. */
@@ -462,11 +477,12 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
     for (int g0 = 0; g0 < cnt; g0 += GL_PRE_GROUP) {
       const int gn = min(GL_PRE_GROUP, cnt - g0);
       for (int q = 0; q < gn; ++q) preint_value(tab, a->fr, ch->s[g0 + q], pre, q + 1);
-      for (int q = 0; q < gn; ++q) {
-        const real tp = g0 + q > 0 ? ch->t[g0 + q - 1] : prev_t;
-        preint_segment(pre, q, q + 1, ch->t[g0 + q] - tp, &ch->alpha[g0 + q], &ch->r[g0 + q], &ch->g[g0 + q],
-                       &ch->b[g0 + q]);
-      }
+      real tau[GL_PRE_GROUP], al[GL_PRE_GROUP];
+      tau[0] = preint_tau(pre, 0, 1, ch->t[g0] - (g0 > 0 ? ch->t[g0 - 1] : prev_t));
+      for (int q = 1; q < gn; ++q) tau[q] = preint_tau(pre, q, q + 1, ch->t[g0 + q] - ch->t[g0 + q - 1]);
+      for (int q = 0; q < gn; ++q) al[q] = GL_ALPHA(tau[q]);
+      for (int q = 0; q < gn; ++q)
+        preint_colour(pre, q, q + 1, tau[q], al[q], &ch->alpha[g0 + q], &ch->r[g0 + q], &ch->g[g0 + q], &ch->b[g0 + q]);
       for (int c4 = 0; c4 < 4; ++c4) {
         pre->hi[c4][0] = pre->hi[c4][gn];
         pre->lo[c4][0] = pre->lo[c4][gn];
