@@ -108,7 +108,7 @@ nlohmann::json demo_scene_json(const std::string& grid_file, const std::string& 
         {"view_up", json::array({0.0, 0.0, 1.0})},
         {"parallel_scale", 6.5}}},
       {"image", {{"width", 512}, {"height", 384}, {"background", json::array({0.02, 0.02, 0.05})}}},
-      {"render", {{"optical_model", "averaged"}, {"termination", 0.999}, {"tile", 16}, {"precision", "float"}}}};
+      {"render", {{"optical_model", "preintegrated"}, {"termination", 0.999}, {"tile", 16}, {"precision", "float"}}}};
 }
 
 std::vector<std::string> write_demo_files(const std::string& dir) {

@@ -67,7 +67,7 @@ struct ImageSpec {
 };
 
 struct RenderSpec {
-  std::string optical_model = "averaged";  // averaged | preintegrated | exact
+  std::string optical_model = "preintegrated";  // preintegrated | averaged | exact
   double termination = 0.999;              // (0, 1]
   int tile = 16;
   std::string precision = "float";         // float | double

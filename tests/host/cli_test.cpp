@@ -611,7 +611,9 @@ TEST(CliSignals, SigintAndSigtermStopALongRenderAndASweepLeavingNoFiles) {
       args = {"render", "demo", "-o", dir + "/t_%d.exr", "--tf", base + "/t0.json", "--tf", base + "/t1.json", "-q"};
     }
     args.insert(args.end(), slow.begin(), slow.end());
-    const Interrupted r = interrupt_after(args, c.sig, 2.0, dir);
+    // 4 s: past set-up and the kernel builds (which no signal interrupts),
+    // even when other tests load the machine, and well inside the render.
+    const Interrupted r = interrupt_after(args, c.sig, 4.0, dir);
     ASSERT_GE(r.seconds_after_signal, 0) << "the render ended before the signal, or did not stop within 30 s";
     EXPECT_LT(r.seconds_after_signal, 1.5) << "stopped " << r.seconds_after_signal << " s after the signal";
     ASSERT_TRUE(WIFEXITED(r.status)) << "killed instead of exiting";

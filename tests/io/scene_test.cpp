@@ -74,7 +74,7 @@ TEST(SceneDefaults, FilledWhenLeftOut) {
   EXPECT_EQ(s.image.background, (std::array<double, 3>{0, 0, 0}));
   EXPECT_EQ(s.image.samples_per_pixel, 1);
 
-  EXPECT_EQ(s.render.optical_model, "averaged");
+  EXPECT_EQ(s.render.optical_model, "preintegrated");
   EXPECT_EQ(s.render.termination, 0.999);
   EXPECT_EQ(s.render.tile, 16);
   EXPECT_EQ(s.render.precision, "float");
