@@ -20,16 +20,24 @@ double tf_table_value(const std::vector<std::array<double, 2>>& pts, double u, b
   return pts[i][1] + (u - u0) / (u1 - u0) * (pts[i + 1][1] - pts[i][1]);
 }
 
+using Table = std::vector<std::array<double, 2>>;
+
+// The transfer function as four (u, value) tables: opacity, red, green, blue.
+std::vector<Table> value_tables(const TransferFunctionSpec& tf) {
+  std::vector<Table> tables(4);
+  for (auto& p : tf.opacity) tables[0].push_back({p[0], p[1]});
+  for (auto& p : tf.color)
+    for (int ch = 0; ch < 3; ++ch) tables[size_t(1 + ch)].push_back({p[0], p[size_t(1 + ch)]});
+  return tables;
+}
+
 }  // namespace
 
 void build_preintegration(const TransferFunctionSpec& tf, double unit_distance, std::vector<float>& table) {
   // Pieces between consecutive breakpoints (0, 1, every point, and where the
   // opacity crosses the cap): opacity and colour linear on each.
   const double cap = 1 - GL_OPACITY_CAP_GAP;
-  std::vector<std::vector<std::array<double, 2>>> tables(4);
-  for (auto& p : tf.opacity) tables[0].push_back({p[0], p[1]});
-  for (auto& p : tf.color)
-    for (int ch = 0; ch < 3; ++ch) tables[size_t(1 + ch)].push_back({p[0], p[size_t(1 + ch)]});
+  const std::vector<Table> tables = value_tables(tf);
   std::vector<double> br = {0.0, 1.0};
   for (auto& p : tf.opacity) br.push_back(p[0]);
   for (auto& p : tf.color) br.push_back(p[0]);
@@ -103,10 +111,7 @@ void build_preintegration(const TransferFunctionSpec& tf, double unit_distance, 
 }
 
 void build_knots(const TransferFunctionSpec& tf, std::vector<float>& knots, std::vector<int>& grid) {
-  std::vector<std::vector<std::array<double, 2>>> tables(4);
-  for (auto& p : tf.opacity) tables[0].push_back({p[0], p[1]});
-  for (auto& p : tf.color)
-    for (int ch = 0; ch < 3; ++ch) tables[size_t(1 + ch)].push_back({p[0], p[size_t(1 + ch)]});
+  const std::vector<Table> tables = value_tables(tf);
   std::vector<double> us = {0.0};
   for (auto& p : tf.opacity) us.push_back(p[0]);
   for (auto& p : tf.color) us.push_back(p[0]);
@@ -116,7 +121,7 @@ void build_knots(const TransferFunctionSpec& tf, std::vector<float>& knots, std:
   knots.clear();
   for (size_t k = 0; k < us.size(); ++k) {
     knots.push_back(float(us[k]));
-    for (auto& t : tables) {
+    for (const Table& t : tables) {
       const double v0 = tf_table_value(t, us[k], true);
       double slope = 0;
       if (k + 1 < us.size()) slope = (tf_table_value(t, us[k + 1], false) - v0) / (us[k + 1] - us[k]);

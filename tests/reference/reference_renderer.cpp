@@ -276,6 +276,19 @@ Image render_mesh(const Scene& scene, const RefMesh& mesh, ReferenceStats* stats
     if ((oa[i] < cap) != (oa[i + 1] < cap) && ou[i + 1] > ou[i])
       breaks.push_back(ou[i] + (cap - oa[i]) / (oa[i + 1] - oa[i]) * (ou[i + 1] - ou[i]));
   }
+  // Where a segment from scalar s0 to s1 crosses a breakpoint, as fractions
+  // of the segment, with 0 and 1: the pieces on which a and c are linear.
+  auto cuts_of = [&](double s0, double s1) {
+    const double ua = u_of(s0), ub = u_of(s1);
+    std::vector<double> cuts = {0.0, 1.0};
+    for (double b : breaks)
+      if (ub != ua) {
+        const double f = (b - ua) / (ub - ua);
+        if (f > 0 && f < 1) cuts.push_back(f);
+      }
+    std::sort(cuts.begin(), cuts.end());
+    return cuts;
+  };
   auto lookup = [&](double s, double* rho, double c[3]) {
     if (!std::isfinite(s)) {  // gridlight's reading: non-finite scalars are transparent
       *rho = 0;
@@ -457,15 +470,7 @@ Image render_mesh(const Scene& scene, const RefMesh& mesh, ReferenceStats* stats
           if (len > 0 && exact && std::isfinite(s0) && std::isfinite(cur.s)) {
             // Integrate tau' = rho, C' = c rho exp(-tau) by RK4, with pieces
             // split where u crosses a transfer-function point, 0, 1 or the cap.
-            const double ua = u_of(s0), ub = u_of(cur.s);
-            std::vector<double> cuts = {0.0, 1.0};
-            for (double b : breaks) {
-              if (ub != ua) {
-                const double f = (b - ua) / (ub - ua);
-                if (f > 0 && f < 1) cuts.push_back(f);
-              }
-            }
-            std::sort(cuts.begin(), cuts.end());
+            const std::vector<double> cuts = cuts_of(s0, cur.s);
             double tau = 0, col[3] = {0, 0, 0};
             for (size_t pc = 0; pc + 1 < cuts.size(); ++pc) {
               const double f0 = cuts[pc], f1 = cuts[pc + 1];
@@ -508,14 +513,7 @@ Image render_mesh(const Scene& scene, const RefMesh& mesh, ReferenceStats* stats
             // docs/SPEC_NOTES.md: tau and the opacity-weighted mean colour
             // integrated (8-point Gauss-Legendre on each piece between
             // transfer-function breakpoints), then the second-order colour.
-            const double ua = u_of(s0), ub = u_of(cur.s);
-            std::vector<double> cuts = {0.0, 1.0};
-            for (double b : breaks)
-              if (ub != ua) {
-                const double f = (b - ua) / (ub - ua);
-                if (f > 0 && f < 1) cuts.push_back(f);
-              }
-            std::sort(cuts.begin(), cuts.end());
+            const std::vector<double> cuts = cuts_of(s0, cur.s);
             static const double gx[8] = {0.01985507175123188, 0.10166676129318664, 0.2372337950418355,
                                          0.4082826787521751,  0.5917173212478249,  0.7627662049581645,
                                          0.8983332387068134,  0.9801449282487681};
