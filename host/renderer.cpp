@@ -192,6 +192,15 @@ class RendererImpl : public RendererBase {
     transform_.set_geometry(geo);
     sort_->set_geometry(geo);
     view_ = make_gl_view<Real>(cam_, centre_.data(), g, W_, H_, &t_center_);
+    // The nodes' list depth lies within the half diagonal of the box around
+    // the centre: the range the view sort's front-to-back order spans.
+    {
+      const double r = 0.5 * std::sqrt((vbox[3] - vbox[0]) * (vbox[3] - vbox[0]) +
+                                       (vbox[4] - vbox[1]) * (vbox[4] - vbox[1]) +
+                                       (vbox[5] - vbox[2]) * (vbox[5] - vbox[2]));
+      const double mid = cam_.perspective ? -double(view_.centre[2]) : 0.0;
+      depth_range_ = {float(mid - r), float(mid + r)};
+    }
     pix_ = g.pix_per_unit;
 
     // The image in bands of whole tile rows when it would take more than a
@@ -230,7 +239,8 @@ class RendererImpl : public RendererBase {
     report(progress, 0.05);
 
     // View sort: count per tile, allocate by prefix sum, fill.
-    const ViewSortResult vs = sort_->run(grid_.faces, transform_.nodes().buffer(), fr_, visible_ranges_);
+    const ViewSortResult vs =
+        sort_->run(grid_.faces, transform_.nodes().buffer(), fr_, visible_ranges_, depth_range_[0], depth_range_[1]);
     st.t_sort_count = vs.t_count;
     st.t_sort_allocate = vs.t_allocate;
     st.t_sort_fill = vs.t_fill;
@@ -474,6 +484,7 @@ class RendererImpl : public RendererBase {
   GlFrame fr_{};
   GlViewOf<Real> view_{};
   double pix_ = 1, t_center_ = 0;
+  std::array<float, 2> depth_range_ = {0, 0};  // the view sort's front-to-back order spans it
   std::array<double, 3> centre_{};
   bool nodes_uploaded_ = false;
   bool view_ok_ = false;  // the last set_view completed

@@ -13,6 +13,10 @@ double ms_since(Clock::time_point t) { return std::chrono::duration<double, std:
 
 ViewSort::ViewSort(ClQueue& q, uint64_t face_slots) : q_(q) {
   rects_ = DeviceBuffer<cl_int4>(q, size_t(face_slots), "face tile rectangles");
+  bins_ = DeviceBuffer<uint32_t>(q, size_t(face_slots), "face depth bins");
+  order_ = DeviceBuffer<uint32_t>(q, size_t(face_slots), "face depth order");
+  bin_counts_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin counts");
+  bin_offsets_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin offsets");
   stats_ = DeviceBuffer<uint32_t>(q, 4, "view sort statistics");
 }
 
@@ -20,11 +24,12 @@ void ViewSort::set_geometry(const std::string& geometry_options) {
   if (count_() && geometry_options == geometry_) return;
   geometry_ = geometry_options;
   count_ = q_.runtime().kernel("view_sort", "view_sort_count", geometry_);
+  order_kernel_ = q_.runtime().kernel("view_sort", "view_sort_order", geometry_);
   fill_ = q_.runtime().kernel("view_sort", "view_sort_fill", geometry_);
 }
 
 ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer& nodes, const GlFrame& fr,
-                             const std::vector<BlockRange>& blocks) {
+                             const std::vector<BlockRange>& blocks, float depth_lo, float depth_hi) {
   ViewSortResult r;
   const size_t n_tiles = size_t(fr.tiles_x) * size_t(fr.tiles_y);
   if (n_tiles != n_tiles_) {
@@ -38,31 +43,41 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
   auto t = Clock::now();
   counts_.fill(q_, 0, "tile face counts");
   stats_.fill(q_, 0, "view sort statistics");
+  bin_counts_.fill(q_, 0, "depth bin counts");
+  const float depth_scale = depth_hi > depth_lo ? float(double(kDepthBins) / (double(depth_hi) - double(depth_lo))) : 0.0f;
   for (const BlockRange& b : blocks) {
     set_args(count_, "view_sort_count", faces, cl_uint(b.face_first), cl_uint(b.face_count), nodes, fr, rects_,
-             counts_, stats_);
+             counts_, stats_, depth_lo, depth_scale, cl_uint(kDepthBins), bins_, bin_counts_);
     run_1d(q_, count_, b.face_count, 128, "view_sort_count");
   }
   q_.finish("view_sort_count");
   r.t_count = ms_since(t);
 
-  // Allocate: bucket offsets by prefix sum.
+  // Allocate: bucket offsets by prefix sum; the faces' front-to-back order
+  // (a counting sort by nearest depth: count per bin, scan, scatter).
   t = Clock::now();
   exclusive_scan(q_, counts_, offsets_, n_tiles);
+  exclusive_scan(q_, bin_counts_, bin_offsets_, kDepthBins);
+  bin_counts_.fill(q_, 0, "depth bin cursors");
+  for (const BlockRange& b : blocks) {
+    set_args(order_kernel_, "view_sort_order", cl_uint(b.face_first), cl_uint(b.face_count), rects_, bins_,
+             bin_offsets_, bin_counts_, order_);
+    run_1d(q_, order_kernel_, b.face_count, 0, "view_sort_order");
+  }
   const std::vector<uint32_t> stats = stats_.download(q_, "view sort statistics");
   r.faces_in_image = stats[0];
   r.references = stats[2];
   r.t_allocate = ms_since(t);
 
-  // Fill.
+  // Fill, front to back.
   t = Clock::now();
   if (refs_.size() < std::max<uint64_t>(1, r.references))
     refs_ = DeviceBuffer<uint32_t>(q_, size_t(std::max<uint64_t>(1, r.references)), "face references");
   cursors_.fill(q_, 0, "tile bucket cursors");
-  for (const BlockRange& b : blocks) {
-    set_args(fill_, "view_sort_fill", cl_uint(b.face_first), cl_uint(b.face_count), rects_, cl_int(fr.tiles_x),
-             offsets_, cursors_, refs_);
-    run_1d(q_, fill_, b.face_count, 0, "view_sort_fill");
+  if (r.faces_in_image > 0) {
+    set_args(fill_, "view_sort_fill", order_, cl_uint(r.faces_in_image), rects_, cl_int(fr.tiles_x), offsets_,
+             cursors_, refs_);
+    run_1d(q_, fill_, size_t(r.faces_in_image), 0, "view_sort_fill");
   }
   q_.finish("view_sort_fill");
   r.t_fill = ms_since(t);

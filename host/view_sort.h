@@ -27,23 +27,33 @@ class ViewSort {
   void set_geometry(const std::string& geometry_options);
 
   // Sorts the faces of `blocks` for frame `fr` (image, tiles, samples);
-  // nodes as transform.cl writes them.
+  // nodes as transform.cl writes them. [depth_lo, depth_hi]: the range of
+  // the nodes' list depth (orthographic: the depth from the centre plane;
+  // perspective: -camera z) that the front-to-back order resolves; depths
+  // outside it count as its ends (the order is only coarser, never wrong).
   ViewSortResult run(const DeviceBuffer<GlFace>& faces, const cl::Buffer& nodes, const GlFrame& fr,
-                     const std::vector<BlockRange>& blocks);
+                     const std::vector<BlockRange>& blocks, float depth_lo = 0, float depth_hi = 0);
 
   // After run(): per tile its face count, its bucket's offset into refs().
   DeviceBuffer<uint32_t>& counts() { return counts_; }
   DeviceBuffer<uint32_t>& offsets() { return offsets_; }
   DeviceBuffer<uint32_t>& refs() { return refs_; }
   DeviceBuffer<cl_int4>& rects() { return rects_; }  // per face slot: its tile rectangle (empty: x0 > x1)
+  // After run(): the faces in the image (faces_in_image of them), nearest first.
+  DeviceBuffer<uint32_t>& order() { return order_; }
+  DeviceBuffer<uint32_t>& bins() { return bins_; }  // per face in the image: its depth bin
 
  private:
   ClQueue& q_;
   std::string geometry_;
-  cl::Kernel count_, fill_;
+  // Bins of the faces' front-to-back order (kernels/view_sort.cl).
+  static constexpr uint32_t kDepthBins = 16384;
+  cl::Kernel count_, order_kernel_, fill_;
   size_t n_tiles_ = 0;
   DeviceBuffer<cl_int4> rects_;
   DeviceBuffer<uint32_t> counts_, offsets_, cursors_, refs_, stats_;
+  DeviceBuffer<uint32_t> bins_;  // per face slot in the image: its bin of nearest depth
+  DeviceBuffer<uint32_t> order_, bin_counts_, bin_offsets_;  // faces in the image, front to back
 };
 
 }  // namespace gridlight

@@ -46,13 +46,32 @@ GL_INLINE int4 face_sample_rect(const GlFace f, __global const real* nodes, cons
                 (int)fmin(fy1, (real)(sh - 1)));
 }
 
-/* Per face: its tile rectangle (x0, y0, x1, y1 in tiles; empty when culled)
-   and one atomic count per touched tile. stats: [0] faces in image,
+/* Depth of a face's nearest node along the view (list t: orthographic, the
+   depth from the centre plane; perspective, -camera z). */
+GL_INLINE float face_near_depth(const GlFace f, __global const real* nodes) {
+  real d = REAL_MAX;
+  for (int c = 0; c < 4; ++c) {
+#ifdef GL_PERSPECTIVE
+    d = fmin(d, -nodes[4 * f.v[c] + 2]);
+#else
+    d = fmin(d, nodes[4 * f.v[c] + 2]);
+#endif
+  }
+  return (float)d;
+}
+
+/* Per face: its tile rectangle (x0, y0, x1, y1 in tiles; empty when culled),
+   one atomic count per touched tile and, for a face in the image, its bin
+   of nearest depth (bins[f]) and one count in that bin: bin
+   (d - depth_lo) * depth_scale of n_bins, clamped, where the host
+   spans the data's depth range with the bins. stats: [0] faces in image,
    [1] faces culled, [2] references; summed per work-group in local memory
    first, so the shared counters see one atomic per group, not per face. */
 __kernel void view_sort_count(__global const GlFace* faces, const uint face_base, const uint n_faces,
                               __global const real* nodes, const GlFrame fr, __global int4* rects,
-                              __global uint* counts, __global uint* stats) {
+                              __global uint* counts, __global uint* stats, const float depth_lo,
+                              const float depth_scale, const uint n_bins, __global uint* bins,
+                              __global uint* bin_counts) {
   __local uint l_stats[3];
   if (get_local_id(0) == 0) l_stats[0] = l_stats[1] = l_stats[2] = 0;
   barrier(CLK_LOCAL_MEM_FENCE);
@@ -71,6 +90,10 @@ __kernel void view_sort_count(__global const GlFace* faces, const uint face_base
           for (int tx = t.x; tx <= t.z; ++tx) atomic_inc(&counts[ty * fr.tiles_x + tx]);
         atomic_inc(&l_stats[0]);
         atomic_add(&l_stats[2], (uint)((t.z - t.x + 1) * (t.w - t.y + 1)));
+        const float bf = (face_near_depth(face, nodes) - depth_lo) * depth_scale;
+        const uint bin = isfinite(bf) ? (uint)clamp((int)clamp(bf, 0.0f, (float)n_bins), 0, (int)n_bins - 1) : 0u;
+        bins[f] = bin;
+        atomic_inc(&bin_counts[bin]);
       }
     }
     rects[f] = t;
@@ -83,14 +106,32 @@ __kernel void view_sort_count(__global const GlFace* faces, const uint face_base
   }
 }
 
-/* Per face: write its index into each touched tile's bucket. The order inside
-   a bucket depends on atomic timing; nothing downstream depends on it (the
-   per-sample lists are sorted by a total order). */
-__kernel void view_sort_fill(const uint face_base, const uint n_faces, __global const int4* rects,
-                             const int tiles_x, __global const uint* offsets, __global uint* cursors,
-                             __global uint* refs) {
+/* Front-to-back order of the faces in the image (thesis 5.4's coherence:
+   a tile's faces in this order make each sample's crossings arrive nearly
+   sorted): a counting sort by depth bin. The count pass counted per bin, a
+   scan allocated; this pass scatters. The order inside a bin depends on
+   atomic timing; the images do not (every sample's list is sorted by
+   SPEC 6's total order), only the sorting work does. */
+__kernel void view_sort_order(const uint face_base, const uint n_faces, __global const int4* rects,
+                              __global const uint* bins, __global const uint* bin_offsets, __global uint* bin_cursors,
+                              __global uint* order) {
   const uint f = face_base + get_global_id(0);
   if (f >= face_base + n_faces) return;
+  const int4 t = rects[f];
+  if (t.x > t.z) return;
+  const uint b = bins[f];
+  order[bin_offsets[b] + atomic_inc(&bin_cursors[b])] = f;
+}
+
+/* Per face of the image, in front-to-back order: write its index into each
+   touched tile's bucket. The order inside a bucket follows that order up to
+   atomic timing; nothing downstream depends on it for the image (the
+   per-sample lists are sorted by a total order). */
+__kernel void view_sort_fill(__global const uint* order, const uint n_faces, __global const int4* rects,
+                             const int tiles_x, __global const uint* offsets, __global uint* cursors,
+                             __global uint* refs) {
+  if (get_global_id(0) >= n_faces) return;
+  const uint f = order[get_global_id(0)];
   const int4 t = rects[f];
   if (t.x > t.z) return;
   for (int ty = t.y; ty <= t.w; ++ty)

@@ -457,7 +457,15 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
   ViewSort sort(q, dg.face_slots);
   sort.set_geometry(cfg.perspective ? " -DGL_PERSPECTIVE" : "");
   sort.rects().fill(q, cl_int4{{7, 7, 7, 7}}, "rects");  // stale values must be overwritten
-  const ViewSortResult got = sort.run(dg.faces, d_nodes.buffer(), fr, dg.blocks);
+  // The depth range the front-to-back order spans: the nodes' (with a
+  // margin, as the renderer's bounding sphere gives).
+  double zlo = 1e300, zhi = -1e300;
+  for (size_t n = 0; n + 3 < syn.nodes.size(); n += 4) {
+    const double d = cfg.perspective ? -double(syn.nodes[n + 2]) : double(syn.nodes[n + 2]);
+    zlo = std::min(zlo, d), zhi = std::max(zhi, d);
+  }
+  const float depth_lo = float(zlo - 0.1 * (zhi - zlo)), depth_hi = float(zhi + 0.1 * (zhi - zlo));
+  const ViewSortResult got = sort.run(dg.faces, d_nodes.buffer(), fr, dg.blocks, depth_lo, depth_hi);
   EXPECT_EQ(got.faces_in_image, want.in_image) << "faces in image";
   EXPECT_EQ(got.references, want.references) << "face references";
   std::vector<uint32_t> counts = sort.counts().download(q, "counts");
@@ -492,6 +500,31 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
   }
   EXPECT_EQ(expect_offset, got.references) << "buckets add up to the references";
 
+  // The faces in the image in front-to-back order (the fill's order): each
+  // once, by nearest node depth up to one of the sort's bins.
+  {
+    std::vector<uint32_t> order = sort.order().download(q, "order");
+    ASSERT_GE(order.size(), got.faces_in_image);
+    order.resize(size_t(got.faces_in_image));
+    std::set<uint32_t> seen(order.begin(), order.end()), want_faces;
+    for (const auto& kv : want.rects) want_faces.insert(kv.first);
+    EXPECT_EQ(seen.size(), order.size()) << "a face is in the order twice";
+    EXPECT_EQ(seen, want_faces) << "the order holds exactly the faces in the image";
+    auto near_depth = [&](uint32_t f) {
+      double d = 1e300;
+      for (int c = 0; c < 4; ++c) {
+        const double z = syn.nodes[4 * size_t(faces[f].v[c]) + 2];
+        d = std::min(d, cfg.perspective ? -z : z);
+      }
+      return d;
+    };
+    const double bin = (double(depth_hi) - double(depth_lo)) / 16384.0 * 1.001 + 1e-6 * std::max(1.0, std::fabs(zhi));
+    size_t inversions = 0;
+    for (size_t i = 1; i < order.size(); ++i)
+      if (near_depth(order[i]) < near_depth(order[i - 1]) - bin) ++inversions;
+    EXPECT_EQ(inversions, 0u) << "faces out of front-to-back order by more than a bin";
+  }
+
   // view_sort_count's own statistics (faces in image, culled, references),
   // read straight from the kernel: the ViewSort driver reports only the
   // first and the last, so a culled count that goes wrong shows only here.
@@ -499,11 +532,13 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
     cl::Kernel count = q.runtime().kernel("view_sort", "view_sort_count", cfg.perspective ? " -DGL_PERSPECTIVE" : "");
     DeviceBuffer<cl_int4> k_rects(q, faces.size(), "rects");
     DeviceBuffer<uint32_t> k_counts(q, n_tiles, "counts"), k_stats(q, 4, "stats");
+    DeviceBuffer<uint32_t> k_bins(q, faces.size(), "depth bins"), k_bin_counts(q, 4, "depth bin counts");
     k_counts.fill(q, 0, "counts");
     k_stats.fill(q, 0, "stats");
+    k_bin_counts.fill(q, 0, "depth bin counts");
     for (const BlockRange& b : dg.blocks) {
       set_args(count, "view_sort_count", dg.faces, cl_uint(b.face_first), cl_uint(b.face_count), d_nodes.buffer(),
-               fr, k_rects, k_counts, k_stats);
+               fr, k_rects, k_counts, k_stats, 0.0f, 0.0f, cl_uint(4), k_bins, k_bin_counts);
       run_1d(q, count, b.face_count, 128, "view_sort_count");
     }
     q.finish("view_sort_count");
@@ -512,6 +547,8 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
     EXPECT_EQ(st[1], want.culled) << "view_sort_count: faces culled";
     EXPECT_EQ(st[2], want.references) << "view_sort_count: references";
     EXPECT_EQ(k_counts.download(q, "counts"), counts) << "view_sort_count: the driver's tile counts";
+    // No depth range given: every face in the image is in bin 0.
+    EXPECT_EQ(k_bin_counts.download(q, "depth bin counts"), (std::vector<uint32_t>{uint32_t(want.in_image), 0, 0, 0}));
   }
 
   // Blocks skipped by the renderer (outside the view) are skipped by the
