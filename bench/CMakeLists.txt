@@ -20,3 +20,6 @@ target_compile_definitions(bench_unstructured PRIVATE GRIDLIGHT_SHARED_DIR="${GR
 add_executable(bench_png bench_png.cpp)
 target_include_directories(bench_png PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(bench_png PRIVATE libgridlight)
+
+# The synthetic shell grids of bench/run_scaling.sh.
+add_executable(bench_make_shell make_shell.cpp)

@@ -33,7 +33,7 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
   const int repeat = std::max(1, options.repeat);
   Renderer renderer(device, scene, data, render_options);
   const RenderResult warm = renderer.render();
-  std::vector<double> transform, sort, order, render, frame, frame_wall;
+  std::vector<double> transform, sort, sort_count, sort_allocate, sort_fill, order, render, frame, frame_wall;
   for (int r = 0; r < repeat; ++r) {
     const auto t = Clock::now();
     const RenderResult res = renderer.render();
@@ -41,6 +41,9 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
     const RenderStats& s = res.stats;
     transform.push_back(s.t_transform);
     sort.push_back(s.t_sort_count + s.t_sort_allocate + s.t_sort_fill);
+    sort_count.push_back(s.t_sort_count);
+    sort_allocate.push_back(s.t_sort_allocate);
+    sort_fill.push_back(s.t_sort_fill);
     order.push_back(s.t_task_order);
     render.push_back(s.t_render);
     frame.push_back(s.t_total);
@@ -86,6 +89,9 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
                     {"render", median(render)},       {"frame", median(frame)},   {"frame_wall", median(frame_wall)},
                     {"view_change", median(view_change)}, {"view_change_repeat", median(view_repeat)}};
   if (!tf_only.empty()) j["median_ms"]["tf_only"] = median(tf_only);
+  j["median_ms"]["view_sort_count"] = median(sort_count);
+  j["median_ms"]["view_sort_allocate"] = median(sort_allocate);
+  j["median_ms"]["view_sort_fill"] = median(sort_fill);
   // The fastest of each, for A/B comparisons on a shared machine (other
   // tenants only ever add time).
   auto fastest = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); };

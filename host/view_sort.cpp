@@ -15,6 +15,7 @@ ViewSort::ViewSort(ClQueue& q, uint64_t face_slots) : q_(q) {
   rects_ = DeviceBuffer<cl_int4>(q, size_t(face_slots), "face tile rectangles");
   bins_ = DeviceBuffer<uint32_t>(q, size_t(face_slots), "face depth bins");
   order_ = DeviceBuffer<uint32_t>(q, size_t(face_slots), "face depth order");
+  order_rects_ = DeviceBuffer<cl_uint2>(q, size_t(face_slots), "face depth order rectangles");
   bin_counts_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin counts");
   bin_offsets_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin offsets");
   stats_ = DeviceBuffer<uint32_t>(q, 4, "view sort statistics");
@@ -61,7 +62,7 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
   bin_counts_.fill(q_, 0, "depth bin cursors");
   for (const BlockRange& b : blocks) {
     set_args(order_kernel_, "view_sort_order", cl_uint(b.face_first), cl_uint(b.face_count), rects_, bins_,
-             bin_offsets_, bin_counts_, order_);
+             bin_offsets_, bin_counts_, order_, order_rects_);
     run_1d(q_, order_kernel_, b.face_count, 0, "view_sort_order");
   }
   const std::vector<uint32_t> stats = stats_.download(q_, "view sort statistics");
@@ -75,9 +76,15 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
     refs_ = DeviceBuffer<uint32_t>(q_, size_t(std::max<uint64_t>(1, r.references)), "face references");
   cursors_.fill(q_, 0, "tile bucket cursors");
   if (r.faces_in_image > 0) {
-    set_args(fill_, "view_sort_fill", order_, cl_uint(r.faces_in_image), rects_, cl_int(fr.tiles_x), offsets_,
+    set_args(fill_, "view_sort_fill", order_, cl_uint(r.faces_in_image), order_rects_, cl_int(fr.tiles_x), offsets_,
              cursors_, refs_);
-    run_1d(q_, fill_, size_t(r.faces_in_image), 0, "view_sort_fill");
+    // Groups own interleaved tile rows and each reads the whole order: a
+    // CPU's threads, or a GPU's compute units a few times over.
+    const DeviceInfo& info = q_.info();
+    const size_t local = 64;
+    const size_t groups = std::max<size_t>(1, std::min<size_t>(info.is_cpu ? info.compute_units : 4 * info.compute_units,
+                                                               size_t(fr.tiles_y)));
+    run_1d(q_, fill_, groups * local, local, "view_sort_fill");
   }
   q_.finish("view_sort_fill");
   r.t_fill = ms_since(t);

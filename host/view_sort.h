@@ -54,6 +54,7 @@ class ViewSort {
   DeviceBuffer<uint32_t> counts_, offsets_, cursors_, refs_, stats_;
   DeviceBuffer<uint32_t> bins_;  // per face slot in the image: its bin of nearest depth
   DeviceBuffer<uint32_t> order_, bin_counts_, bin_offsets_;  // faces in the image, front to back
+  DeviceBuffer<cl_uint2> order_rects_;                       // their tile rectangles, packed, in that order
 };
 
 }  // namespace gridlight

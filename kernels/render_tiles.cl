@@ -47,32 +47,47 @@ typedef struct {
   __global Hit* lists;  /* sample ls (local index) has its list at lists + ls * capacity */
 } TileFrame;
 
-GL_INLINE void sort3(uint* v) {
+/* Sorts three (global node index << 2 | node slot) keys ascending. */
+GL_INLINE void sort3(ulong* v) {
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 2 - i; ++j)
       if (v[j] > v[j + 1]) {
-        const uint t = v[j];
+        const ulong t = v[j];
         v[j] = v[j + 1];
         v[j + 1] = t;
       }
 }
 
+/* A chunk of a tile's faces gathered from global memory before their edge
+   setup: the face records and their four nodes. Gathering first, in short
+   loops whose loads do not wait on each other, lets the loads of many faces
+   overlap (in front-to-back order the faces of a tile lie all over the face
+   list, so each is a cache miss). */
+typedef struct {
+  GlFace face[GL_CHUNK];
+  uint index[GL_CHUNK];
+  real node[GL_CHUNK][4][4]; /* per face, per slot: x, y, z, scalar */
+} FaceChunk;
+
 GL_INLINE int top_left(real gx, real gy) { return gx > 0 || (gx == 0 && gy < 0); }
 
 /* Edge setup of triangle `which` of face f into slot q of the cache. */
-GL_INLINE void setup_tri(__local TriCache* tc, const int q, const GlFace f, const int which, const uint face_index,
-                         __global const real* nodes, const GlFrame fr, const int tile_sx, const int tile_sy) {
-  uint v[3];
-  v[0] = f.v[0];
-  v[1] = f.v[which == 0 ? 1 : 2];
-  v[2] = f.v[which == 0 ? 2 : 3];
+GL_INLINE void setup_tri(__local TriCache* tc, const int q, __local const FaceChunk* fc, const int slot,
+                         const int which, const GlFrame fr, const int tile_sx, const int tile_sy) {
+  const GlFace f = fc->face[slot];
+  const uint face_index = fc->index[slot];
+  ulong v[3];
+  v[0] = ((ulong)f.v[0] << 2) | 0;
+  v[1] = ((ulong)f.v[which == 0 ? 1 : 2] << 2) | (which == 0 ? 1 : 2);
+  v[2] = ((ulong)f.v[which == 0 ? 2 : 3] << 2) | (which == 0 ? 2 : 3);
   sort3(v);
   real X[3], Y[3], Z[3];
   for (int c = 0; c < 3; ++c) {
-    X[c] = nodes[4 * v[c]];
-    Y[c] = nodes[4 * v[c] + 1];
-    Z[c] = nodes[4 * v[c] + 2];
-    tc->vs[c][q] = nodes[4 * v[c] + 3];
+    __local const real* nd = fc->node[slot][v[c] & 3];
+    X[c] = nd[0];
+    Y[c] = nd[1];
+    Z[c] = nd[2];
+    tc->vs[c][q] = nd[3];
     tc->vz[c][q] = Z[c];
     tc->vx[c][q] = X[c];
     tc->vy[c][q] = Y[c];
@@ -172,13 +187,22 @@ GL_INLINE void setup_tri(__local TriCache* tc, const int q, const GlFace f, cons
 
 /* Stages faces refs[first + base ...] (chunk of them) into the cache: one
    triangle per work-item at a time. */
-GL_INLINE void stage_chunk(__local TriCache* tc, const uint lid, const uint chunk, const uint first_ref,
-                           __global const uint* refs, __global const GlFace* faces, __global const real* nodes,
-                           const GlFrame fr, const TileFrame tf) {
-  for (uint q = lid; q < 2 * chunk; q += L_SIZE) {
-    const uint fi = refs[first_ref + q / 2];
-    setup_tri(tc, (int)q, faces[fi], (int)(q & 1), fi, nodes, fr, tf.tile_sx, tf.tile_sy);
+GL_INLINE void stage_chunk(__local TriCache* tc, __local FaceChunk* fc, const uint lid, const uint chunk,
+                           const uint first_ref, __global const uint* refs, __global const GlFace* faces,
+                           __global const real* nodes, const GlFrame fr, const TileFrame tf) {
+  for (uint q = lid; q < chunk; q += L_SIZE) {
+    const uint fi = refs[first_ref + q];
+    fc->index[q] = fi;
+    fc->face[q] = faces[fi];
   }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (uint q = lid; q < 4 * chunk; q += L_SIZE) {
+    const uint n = fc->face[q / 4].v[q % 4];
+    for (int c = 0; c < 4; ++c) fc->node[q / 4][q % 4][c] = nodes[4 * n + c];
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (uint q = lid; q < 2 * chunk; q += L_SIZE)
+    setup_tri(tc, (int)q, fc, (int)(q / 2), (int)(q & 1), fr, tf.tile_sx, tf.tile_sy);
 }
 
 /* The crossing of cached triangle q by the ray of tile sample (sx, sy), from
@@ -408,6 +432,16 @@ GL_INLINE PixelCounts finish_pixel(const uint lid, const int pi, const int pj, _
 #ifdef GL_EXPERIMENT_NO_COMPOSITE
     continue;
 #endif
+#ifdef GL_EXPERIMENT_COUNT_SHIFTS
+    {
+      uint inv = 0, desc = 0;
+      for (int a = 0; a < n; ++a) {
+        desc += (uint)(a > 0 && hit_before(list[a], list[a - 1]));
+        for (int b = a + 1; b < n; ++b) inv += (uint)hit_before(list[b], list[a]);
+      }
+      pc.hits = GL_EXPERIMENT_COUNT_SHIFTS ? inv : desc;
+    }
+#endif
 #ifndef GL_EXPERIMENT_NO_SORT
     sort_list(list, n);
 #endif
@@ -443,6 +477,7 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
                   __global uint* sample_counts, __global const uint* sample_offsets, __global Hit* store,
                   __global const float* knots, __global const int* knot_grid) {
   __local TriCache tc;
+  __local FaceChunk fc;
   __local uint lcnt[L_SIZE * SPP];
   __local uint slot;
   __local uint l_hits, l_nonempty, l_need;
@@ -478,7 +513,7 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
     for (uint base = 0; base < nf; base += GL_CHUNK) {
       const uint chunk = min((uint)GL_CHUNK, nf - base);
       barrier(CLK_LOCAL_MEM_FENCE);
-      stage_chunk(&tc, lid, chunk, first + base, refs, faces, nodes, fr, tf);
+      stage_chunk(&tc, &fc, lid, chunk, first + base, refs, faces, nodes, fr, tf);
       barrier(CLK_LOCAL_MEM_FENCE);
 #ifdef GL_EXPERIMENT_PIXEL_COVER
       if (pi < fr.width && pj < fr.height) cover_samples(&tc, (int)(2 * chunk), lx, ly, lcnt, fr, tf);

@@ -114,29 +114,43 @@ __kernel void view_sort_count(__global const GlFace* faces, const uint face_base
    SPEC 6's total order), only the sorting work does. */
 __kernel void view_sort_order(const uint face_base, const uint n_faces, __global const int4* rects,
                               __global const uint* bins, __global const uint* bin_offsets, __global uint* bin_cursors,
-                              __global uint* order) {
+                              __global uint* order, __global uint2* order_rects) {
   const uint f = face_base + get_global_id(0);
   if (f >= face_base + n_faces) return;
   const int4 t = rects[f];
   if (t.x > t.z) return;
   const uint b = bins[f];
-  order[bin_offsets[b] + atomic_inc(&bin_cursors[b])] = f;
+  const uint i = bin_offsets[b] + atomic_inc(&bin_cursors[b]);
+  order[i] = f;
+  /* the tile rectangle beside it (tiles count below 2^16 a side), so the fill reads both in sequence */
+  order_rects[i] = (uint2)((uint)t.x | ((uint)t.y << 16), (uint)t.z | ((uint)t.w << 16));
 }
 
 /* Per face of the image, in front-to-back order: write its index into each
-   touched tile's bucket. The order inside a bucket follows that order up to
-   atomic timing; nothing downstream depends on it for the image (the
-   per-sample lists are sorted by a total order). */
-__kernel void view_sort_fill(__global const uint* order, const uint n_faces, __global const int4* rects,
+   touched tile's bucket. Work-group g of G fills the tiles of the tile rows
+   ty with ty % G == g, and its work-items take the order a local-size step
+   at a time behind a barrier: only faces of one step can pass each other,
+   so each bucket keeps the front-to-back order up to a step (exactly, where
+   a group's work-items run in turn, as on a CPU). Nothing downstream depends
+   on that order for the image (the per-sample lists are sorted by a total
+   order), only the sorting work does. */
+__kernel void view_sort_fill(__global const uint* order, const uint n_faces, __global const uint2* order_rects,
                              const int tiles_x, __global const uint* offsets, __global uint* cursors,
                              __global uint* refs) {
-  if (get_global_id(0) >= n_faces) return;
-  const uint f = order[get_global_id(0)];
-  const int4 t = rects[f];
-  if (t.x > t.z) return;
-  for (int ty = t.y; ty <= t.w; ++ty)
-    for (int tx = t.x; tx <= t.z; ++tx) {
-      const int tile = ty * tiles_x + tx;
-      refs[offsets[tile] + atomic_inc(&cursors[tile])] = f;
+  const int g = (int)get_group_id(0), G = (int)get_num_groups(0);
+  const uint W = (uint)get_local_size(0);
+  for (uint base = 0; base < n_faces; base += W) {
+    const uint i = base + (uint)get_local_id(0);
+    if (i < n_faces) {
+      const uint f = order[i];
+      const uint2 pr = order_rects[i];
+      const int4 t = (int4)((int)(pr.x & 0xffffu), (int)(pr.x >> 16), (int)(pr.y & 0xffffu), (int)(pr.y >> 16));
+      for (int ty = t.y + ((g - t.y % G) % G + G) % G; ty <= t.w; ty += G)
+        for (int tx = t.x; tx <= t.z; ++tx) {
+          const int tile = ty * tiles_x + tx;
+          refs[offsets[tile] + atomic_inc(&cursors[tile])] = f;
+        }
     }
+    barrier(CLK_GLOBAL_MEM_FENCE);
+  }
 }
