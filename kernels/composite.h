@@ -522,7 +522,9 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
   real z = INFINITY, ncross = 0;
   int stopped = 0;
   Parity parity = {0, 0};
-  real pt = 0, ps = 0, prho = 0, pc[3] = {0, 0, 0};
+  /* The previous hit's t, s and (averaged) rho and colour: named scalars,
+     not an array, so the walk keeps them in registers. */
+  real pt = 0, ps = 0, prho = 0, pc0 = 0, pc1 = 0, pc2 = 0;
   HitChunk ch;
   const int averaged = fr.optical_model == GL_MODEL_AVERAGED;
   const int preint = fr.optical_model == GL_MODEL_PREINTEGRATED;
@@ -537,19 +539,24 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
     h.s = ch.s[j];
     h.key = ch.key[j];
     h.meta = ch.meta[j];
-    real rho = 0, c[3] = {0, 0, 0};
+    real rho = 0, c0 = 0, c1 = 0, c2 = 0;
     if (averaged && !stopped) {
       rho = ch.rho[j];
-      c[0] = ch.r[j];
-      c[1] = ch.g[j];
-      c[2] = ch.b[j];
+      c0 = ch.r[j];
+      c1 = ch.g[j];
+      c2 = ch.b[j];
     }
     /* The segment from the previous hit to this one, when inside. */
     if (!stopped && k > 0 && parity.odd > 0 && h.t > t0) {
-      real ts = pt, r0 = prho, c0[3] = {pc[0], pc[1], pc[2]};
+      real ts = pt;
       if (pt < t0) { /* clip the segment at t = 0 */
         const real fs = (t0 - pt) / (h.t - pt);
-        if (averaged) tf_fast(a->knots, a->knot_grid, fr, ps + (h.s - ps) * fs, &r0, &c0[0], &c0[1], &c0[2]);
+        if (averaged) {
+          /* the segment starts at t = 0: its start values and alpha replace
+             the previous hit's (which nothing reads after this hit) */
+          tf_fast(a->knots, a->knot_grid, fr, ps + (h.s - ps) * fs, &prho, &pc0, &pc1, &pc2);
+          ch.alpha[j] = GL_ALPHA((prho + rho) * (real)0.5 * (h.t - t0));
+        }
         ts = t0;
       }
       const real len = h.t - ts;
@@ -570,8 +577,10 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
           for (int ch3 = 0; ch3 < 3; ++ch3) C[ch3] += T * col[ch3];
           T *= Ts;
         } else {
-          const real alpha = ts == pt ? ch.alpha[j] : GL_ALPHA((r0 + rho) * (real)0.5 * len);
-          for (int ch3 = 0; ch3 < 3; ++ch3) C[ch3] += T * (c0[ch3] + c[ch3]) * (real)0.5 * alpha;
+          const real alpha = ch.alpha[j];
+          C[0] += T * (pc0 + c0) * (real)0.5 * alpha;
+          C[1] += T * (pc1 + c1) * (real)0.5 * alpha;
+          C[2] += T * (pc2 + c2) * (real)0.5 * alpha;
           T *= (real)1 - alpha;
         }
         z = fmin(z, ts);
@@ -603,9 +612,9 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
     pt = h.t;
     ps = h.s;
     prho = rho;
-    pc[0] = c[0];
-    pc[1] = c[1];
-    pc[2] = c[2];
+    pc0 = c0;
+    pc1 = c1;
+    pc2 = c2;
   }
   out.C[0] = C[0];
   out.C[1] = C[1];
