@@ -562,13 +562,15 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
       const real len = h.t - ts;
       if (len > 0) {
         if (preint) {
-          real alpha = ch.alpha[j], col[3] = {ch.r[j], ch.g[j], ch.b[j]};
-          if (ts != pt) { /* clipped at t = 0: the segment from there */
+          if (ts != pt) { /* clipped at t = 0: the segment from there replaces the chunk's */
             preint_value(ptab, fr, ps + (h.s - ps) * ((t0 - pt) / (h.t - pt)), &pv, GL_PRE_SLOTS - 2);
             preint_value(ptab, fr, h.s, &pv, GL_PRE_SLOTS - 1);
-            preint_segment(&pv, GL_PRE_SLOTS - 2, GL_PRE_SLOTS - 1, len, &alpha, &col[0], &col[1], &col[2]);
+            preint_segment(&pv, GL_PRE_SLOTS - 2, GL_PRE_SLOTS - 1, len, &ch.alpha[j], &ch.r[j], &ch.g[j], &ch.b[j]);
           }
-          for (int ch3 = 0; ch3 < 3; ++ch3) C[ch3] += T * col[ch3];
+          const real alpha = ch.alpha[j];
+          C[0] += T * ch.r[j];
+          C[1] += T * ch.g[j];
+          C[2] += T * ch.b[j];
           T *= (real)1 - alpha;
         } else if (fr.optical_model == GL_MODEL_EXACT) {
           real col[3], Ts;
