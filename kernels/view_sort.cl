@@ -46,6 +46,59 @@ GL_INLINE int4 face_sample_rect(const GlFace f, __global const real* nodes, cons
                 (int)fmin(fy1, (real)(sh - 1)));
 }
 
+
+/* Whether sample point (px, py) may lie in triangle a, b, c (image-plane
+   pixels): a conservative test, which keeps every point within a small
+   tolerance of an edge, so the renderer's exact test (SPEC 5, other
+   arithmetic) never finds a crossing in a face culled here. */
+GL_INLINE int maybe_inside(const real2 a, const real2 b, const real2 c, const real px, const real py, const real slack) {
+  const real2 P[3] = {a, b, c};
+  int pos = 1, neg = 1;
+  for (int k = 0; k < 3; ++k) {
+    const real2 p0 = P[k], p1 = P[k == 2 ? 0 : k + 1];
+    const real dx = p1.x - p0.x, dy = p1.y - p0.y, qx = px - p0.x, qy = py - p0.y;
+    const real e = dx * qy - dy * qx;
+    const real tol = (real)1e-4 * (fabs(dx) + fabs(dy)) * (fabs(qx) + fabs(qy) + slack) +
+                     slack * (fabs(dx) + fabs(dy));
+    pos = pos && e > -tol;
+    neg = neg && e < tol;
+  }
+  return pos || neg;
+}
+
+/* Whether a face with sample rectangle r (not the whole image) may cover a
+   sample: always when r holds more than GL_EXACT_CULL_SAMPLES samples,
+   otherwise if one of them may lie in one of its two triangles (v0 v1 v2,
+   v0 v2 v3). */
+GL_INLINE int face_may_cover(const GlFace f, __global const real* nodes, const GlFrame fr, const int4 r) {
+  const int q = fr.spp_side;
+  if ((r.z - r.x + 1) * (r.w - r.y + 1) > GL_EXACT_CULL_SAMPLES) return 1;
+  real2 P[4];
+  for (int c = 0; c < 4; ++c) {
+    const uint n = f.v[c];
+#ifdef GL_PERSPECTIVE
+    const real cw = nodes[4 * n + 2];
+    if (!(cw < 0)) return 1; /* at or behind the eye plane: not tested */
+    P[c] = (real2)(gl_project_x(nodes[4 * n], cw, fr), gl_project_y(nodes[4 * n + 1], cw, fr));
+    if (!isfinite(P[c].x) || !isfinite(P[c].y)) return 1;
+#else
+    P[c] = (real2)(nodes[4 * n], nodes[4 * n + 1]);
+#endif
+  }
+#ifdef GL_PERSPECTIVE
+  /* the projection is arithmetic the renderer does not do: a wider tolerance */
+  const real slack = (real)1e-5 * (real)(fr.width + fr.height);
+#else
+  const real slack = 0;
+#endif
+  for (int gy = r.y; gy <= r.w; ++gy)
+    for (int gx = r.x; gx <= r.z; ++gx) {
+      const real px = gl_sample_x(gx, q), py = gl_sample_y(gy, q, fr);
+      if (maybe_inside(P[0], P[1], P[2], px, py, slack) || maybe_inside(P[0], P[2], P[3], px, py, slack)) return 1;
+    }
+  return 0;
+}
+
 /* Depth of a face's nearest node along the view (list t: orthographic, the
    depth from the centre plane; perspective, -camera z). */
 GL_INLINE float face_near_depth(const GlFace f, __global const real* nodes) {
@@ -81,7 +134,7 @@ __kernel void view_sort_count(__global const GlFace* faces, const uint face_base
     int4 t = (int4)(1, 1, 0, 0);
     if (face.kind != GL_FACE_NONE) {
       const int4 r = face_sample_rect(face, nodes, fr);
-      if (r.x > r.z) {
+      if (r.x > r.z || !face_may_cover(face, nodes, fr, r)) {
         atomic_inc(&l_stats[1]);
       } else {
         const int ts = fr.tile * fr.spp_side;

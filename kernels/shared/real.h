@@ -5,6 +5,7 @@
 #ifdef GL_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 typedef double real;
+typedef double2 real2;
 typedef double8 real8;
 typedef long intr;   /* the integer type of real comparisons */
 typedef long8 intr8;
@@ -13,6 +14,7 @@ typedef long8 intr8;
 #define REAL_MAX DBL_MAX
 #else
 typedef float real;
+typedef float2 real2;
 typedef float8 real8;
 typedef int intr;
 typedef int8 intr8;

@@ -39,6 +39,14 @@ typedef struct {
    coverage test then decides exactly (SPEC 5). */
 #define GL_CULL_MARGIN (1.0 / 64.0)
 
+/* The view sort tests a face whose sample box holds at most this many
+   samples against each of them, and culls it when it covers none (with a
+   tolerance: kernels/view_sort.cl, face_may_cover). Larger boxes cost more
+   to test than culling saves. */
+#ifndef GL_EXACT_CULL_SAMPLES
+#define GL_EXACT_CULL_SAMPLES 4
+#endif
+
 #ifdef __OPENCL_VERSION__
 
 /* Sample centres in image-plane pixels. */

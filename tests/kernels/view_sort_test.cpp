@@ -365,11 +365,41 @@ Synthetic make_synthetic(const SortConfig& cfg, unsigned seed) {
 // box of its projected nodes; a face with nodes on both sides of the eye
 // plane goes to every tile). Samples sit at ((index + 0.5) / q) pixels, y
 // measured up from the bottom edge (row r from the top is at H - (r + 0.5) / q).
+//
+// A face whose box holds at most GL_EXACT_CULL_SAMPLES samples (and does not
+// straddle) must also cover one: culled when every one of them lies outside
+// both its triangles (v0 v1 v2, v0 v2 v3) by a clear margin, kept when one
+// lies clearly inside; a face with a sample near an edge may go either way
+// (`either`: the kernel's tolerance decides) and the check takes the
+// kernel's answer for it.
 struct HostSort {
   std::vector<std::set<uint32_t>> buckets;  // per tile
   std::map<uint32_t, std::array<int, 4>> rects;  // per face in image: tile x0, y0, x1, y1
   uint64_t in_image = 0, culled = 0, references = 0, straddling = 0;
+  uint64_t culled_uncovered = 0;  // culled although its box holds a sample
+  std::set<uint32_t> either;      // in the image, but the kernel may cull it
 };
+
+// +1: point (x, y) clearly inside triangle a b c (image plane), -1 clearly
+// outside, 0 near an edge.
+int host_inside(const std::array<double, 3>& a, const std::array<double, 3>& b, const std::array<double, 3>& c,
+                double x, double y) {
+  const std::array<double, 3>* P[3] = {&a, &b, &c};
+  bool all_pos = true, all_neg = true, some_pos = false, some_neg = false;
+  for (int k = 0; k < 3; ++k) {
+    const auto& p0 = *P[k];
+    const auto& p1 = *P[(k + 1) % 3];
+    const double dx = p1[0] - p0[0], dy = p1[1] - p0[1], qx = x - p0[0], qy = y - p0[1];
+    const double e = dx * qy - dy * qx;
+    const double m = 1e-2 * (std::fabs(dx) + std::fabs(dy)) * (std::fabs(qx) + std::fabs(qy) + 1.0);
+    all_pos = all_pos && e > m;
+    all_neg = all_neg && e < -m;
+    some_pos = some_pos || e > m;
+    some_neg = some_neg || e < -m;
+  }
+  if (all_pos || all_neg) return 1;
+  return some_pos && some_neg ? -1 : 0;
+}
 
 HostSort host_sort(const SortConfig& cfg, const std::vector<GlFace>& faces, const Synthetic& syn) {
   const int q = cfg.q, tiles_x = (cfg.width + cfg.tile - 1) / cfg.tile, tiles_y = (cfg.height + cfg.tile - 1) / cfg.tile;
@@ -393,6 +423,7 @@ HostSort host_sort(const SortConfig& cfg, const std::vector<GlFace>& faces, cons
     std::array<int, 4> r = {1 << 30, 1 << 30, -1, -1};
     const bool whole = cfg.perspective && front && back;
     h.straddling += whole;
+    std::vector<std::array<double, 2>> in_box;
     for (int row = 0; row < cfg.height * q; ++row) {
       const double y = cfg.height - (row + 0.5) / q;
       if (!whole && (y < y0 || y > y1)) continue;
@@ -402,11 +433,30 @@ HostSort host_sort(const SortConfig& cfg, const std::vector<GlFace>& faces, cons
         const int tx = col / ts, ty = row / ts;
         tiles.insert(uint32_t(ty * tiles_x + tx));
         r = {std::min(r[0], tx), std::min(r[1], ty), std::max(r[2], tx), std::max(r[3], ty)};
+        in_box.push_back({x, y});
       }
     }
     if (tiles.empty()) {
       ++h.culled;
       continue;
+    }
+    if (!whole && in_box.size() <= GL_EXACT_CULL_SAMPLES) {
+      const auto& p0 = syn.screen[faces[f].v[0]];
+      const auto& p1 = syn.screen[faces[f].v[1]];
+      const auto& p2 = syn.screen[faces[f].v[2]];
+      const auto& p3 = syn.screen[faces[f].v[3]];
+      bool inside = false, outside = true;
+      for (const auto& s : in_box) {
+        const int a = host_inside(p0, p1, p2, s[0], s[1]), b = host_inside(p0, p2, p3, s[0], s[1]);
+        inside = inside || a == 1 || b == 1;
+        outside = outside && a == -1 && b == -1;
+      }
+      if (outside) {
+        ++h.culled;
+        ++h.culled_uncovered;
+        continue;
+      }
+      if (!inside) h.either.insert(f);
     }
     ++h.in_image;
     h.references += tiles.size();
@@ -434,6 +484,9 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
   // The synthetic case must exercise every branch of the rule.
   ASSERT_GT(want.in_image, 0u);
   ASSERT_GT(want.culled, 0u);
+  if (cfg.q == 1) {
+    ASSERT_GT(want.culled_uncovered, 0u) << "some face must be culled for covering none of its box's samples";
+  }
   ASSERT_GT(count_faces(faces.data(), faces.size()).none, 0u);
   ASSERT_GT(want.references, want.in_image) << "some face must span several tiles";
   if (cfg.perspective) {
@@ -466,6 +519,20 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
   }
   const float depth_lo = float(zlo - 0.1 * (zhi - zlo)), depth_hi = float(zhi + 0.1 * (zhi - zlo));
   const ViewSortResult got = sort.run(dg.faces, d_nodes.buffer(), fr, dg.blocks, depth_lo, depth_hi);
+  // Faces with a sample near an edge: the kernel's tolerance decides.
+  {
+    const std::vector<cl_int4> k_rects = sort.rects().download(q, "rects");
+    for (uint32_t f : want.either) {
+      if (k_rects[f].s[0] <= k_rects[f].s[2]) continue;
+      const auto& r = want.rects.at(f);
+      for (int ty = r[1]; ty <= r[3]; ++ty)
+        for (int tx = r[0]; tx <= r[2]; ++tx) want.buckets[size_t(ty) * size_t(fr.tiles_x) + size_t(tx)].erase(f);
+      want.references -= uint64_t(r[2] - r[0] + 1) * uint64_t(r[3] - r[1] + 1);
+      want.rects.erase(f);
+      --want.in_image;
+      ++want.culled;
+    }
+  }
   EXPECT_EQ(got.faces_in_image, want.in_image) << "faces in image";
   EXPECT_EQ(got.references, want.references) << "face references";
   std::vector<uint32_t> counts = sort.counts().download(q, "counts");
