@@ -23,3 +23,8 @@ target_link_libraries(bench_png PRIVATE libgridlight)
 
 # The synthetic shell grids of bench/run_scaling.sh.
 add_executable(bench_make_shell make_shell.cpp)
+
+# Plot3D read throughput from the page cache (bench/run_scaling.sh).
+add_executable(bench_read bench_read.cpp)
+target_include_directories(bench_read PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(bench_read PRIVATE gridlight_internal)

@@ -1,5 +1,8 @@
 #include "io/files.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -33,6 +36,31 @@ std::string read_file_bytes(const std::string& path, size_t max_bytes) {
   in.seekg(0);
   if (!bytes.empty() && !in.read(&bytes[0], std::streamsize(bytes.size()))) throw InputError(path + ": cannot read file");
   return bytes;
+}
+
+MappedFile::MappedFile(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(path + ": cannot open file (" + std::strerror(errno) + ")");
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    void* m = ::mmap(nullptr, size_t(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (m != MAP_FAILED) {
+      map_ = m;
+      data_ = static_cast<const char*>(m);
+      size_ = size_t(st.st_size);
+      ::madvise(m, size_, MADV_SEQUENTIAL);
+    }
+  }
+  ::close(fd);
+  if (!map_) {  // empty, not a regular file, or not mappable: read it
+    copy_ = read_file_bytes(path);
+    data_ = copy_.data();
+    size_ = copy_.size();
+  }
+}
+
+MappedFile::~MappedFile() {
+  if (map_) ::munmap(map_, size_);
 }
 
 void write_file_atomically(const std::string& path, const std::function<void(const std::string& tmp)>& write) {

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <string_view>
 #include <tuple>
 #include <vector>
 
@@ -67,7 +68,7 @@ struct Tokens {
 // subrecord follows; a negative trailing one: one came before): the same
 // records whole, each framed by 8-byte markers in the file's byte order.
 // False (and *out untouched) when the file is not such a file.
-bool join_subrecords(const std::string& bytes, std::string* out);
+bool join_subrecords(std::string_view bytes, std::string* out);
 
 // Values addressed by position: a byte offset in a binary file, a token index
 // in an ASCII one.
@@ -118,6 +119,10 @@ struct Source {
     std::memcpy(&f, &u, 4);
     return f;
   }
+  // n reals from pos on into out, converted (binary: in parallel for large
+  // counts); false when one of them is NaN or infinite. Caller has checked
+  // has(pos, n * real_units()).
+  bool reals(int64_t pos, int64_t n, double* out) const;
   // The value at an integer's position as a number for messages: the token
   // (ASCII), or its 4 bytes read as a float32 (binary), so that a real read as
   // an integer shows as the real it is. Never reads past the integer's bytes.
@@ -186,9 +191,9 @@ bool ends_with(const std::string& s, const std::string& suffix);
 
 // True when every byte is printable ASCII or whitespace; else the first other
 // byte's offset in *bad_at.
-bool looks_like_text(const std::string& bytes, int64_t* bad_at);
+bool looks_like_text(std::string_view bytes, int64_t* bad_at);
 // The numbers of an ASCII file; `name` (the path) is for messages.
-Tokens tokenize(const std::string& name, const std::string& text);
+Tokens tokenize(const std::string& name, std::string_view text);
 // The hint as a format string ("auto" when it pins nothing).
 std::string hint_text(const Plot3DFormatHint& h, bool solution);
 // Candidates in the documented order.
@@ -199,7 +204,7 @@ std::tuple<int, int, int64_t> rank(const Plan& p);
 // Score every candidate; return the chosen fit or throw the best-explained
 // problem. `name` (the path) prefixes messages, `what` is "grid" or
 // "solution"; ASCII tokens (or joined subrecords) are kept in *tokens_storage.
-Detection detect(const std::string& name, const std::string& bytes, const Plot3DFormatHint& hint,
+Detection detect(const std::string& name, std::string_view bytes, const Plot3DFormatHint& hint,
                  const std::vector<Kind>& kinds, const char* what, Tokens* tokens_storage);
 
 }  // namespace gridlight::plot3d_detail

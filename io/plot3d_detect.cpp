@@ -35,7 +35,7 @@ bool allowed(int hint, bool value) { return hint < 0 || (hint != 0) == value; }
 
 }  // namespace
 
-bool looks_like_text(const std::string& bytes, int64_t* bad_at) {
+bool looks_like_text(std::string_view bytes, int64_t* bad_at) {
   for (size_t i = 0; i < bytes.size(); ++i) {
     const unsigned char c = bytes[i];
     if (!(c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f' || (c >= 0x20 && c < 0x7f))) {
@@ -46,7 +46,7 @@ bool looks_like_text(const std::string& bytes, int64_t* bad_at) {
   return true;
 }
 
-Tokens tokenize(const std::string& name, const std::string& text) {
+Tokens tokenize(const std::string& name, std::string_view text) {
   Tokens t;
   const int64_t max_values = std::max<int64_t>(int64_t(1) << 24, 16 * int64_t(text.size()));
   size_t i = 0;
@@ -63,7 +63,7 @@ Tokens tokenize(const std::string& name, const std::string& text) {
     while (i < text.size() && !std::isspace(static_cast<unsigned char>(text[i])) && text[i] != ',') ++i;
     buf.assign(text, start, i - start);
     auto not_a_number = [&]() {
-      std::string shown = text.substr(start, std::min<size_t>(i - start, 32));
+      std::string shown(text.substr(start, std::min<size_t>(i - start, 32)));
       throw InputError(name + ": line " + std::to_string(line) + ": '" + shown + "' is not a number (at byte " +
                        std::to_string(start) + ")");
     };
@@ -115,7 +115,7 @@ std::string hint_text(const Plot3DFormatHint& h, bool solution) {
   return s.empty() ? "auto" : s;
 }
 
-bool join_subrecords(const std::string& bytes, std::string* out) {
+bool join_subrecords(std::string_view bytes, std::string* out) {
   const auto* b = reinterpret_cast<const uint8_t*>(bytes.data());
   const int64_t n = int64_t(bytes.size());
   for (const bool big : {false, true}) {
@@ -214,7 +214,7 @@ std::tuple<int, int, int64_t> rank(const Plan& p) {
   return {p.trust, 0, p.score};
 }
 
-Detection detect(const std::string& name, const std::string& bytes, const Plot3DFormatHint& hint,
+Detection detect(const std::string& name, std::string_view bytes, const Plot3DFormatHint& hint,
                  const std::vector<Kind>& kinds, const char* what, Tokens* tokens_storage) {
   const bool solution = std::string(what) != "grid";
   if (bytes.empty()) throw InputError(name + ": file is empty");

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cctype>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "gridlight/error.h"
 #include "io/plot3d_detail.h"
@@ -376,6 +378,66 @@ std::string lower(std::string s) {
 
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+namespace {
+
+// Binary reals [a, b) of the run at p into out; false when one is not finite.
+// The exponent test, not std::isfinite, so that the loops vectorize.
+template <class U, class F>
+bool convert_run(const uint8_t* p, int64_t a, int64_t b, bool swap, double* out) {
+  constexpr int kBits = sizeof(U) * 8, kMant = sizeof(U) == 4 ? 23 : 52;
+  constexpr U kExp = sizeof(U) == 4 ? U(0xff) : U(0x7ff);
+  U bad = 0;
+  for (int64_t i = a; i < b; ++i) {
+    U u;
+    std::memcpy(&u, p + i * int64_t(sizeof(U)), sizeof(U));
+    if (swap) {
+      if constexpr (sizeof(U) == 4) u = __builtin_bswap32(u);
+      else u = __builtin_bswap64(u);
+    }
+    bad |= U(((u >> kMant) & kExp) == kExp);
+    F f;
+    std::memcpy(&f, &u, sizeof(U));
+    out[i] = double(f);
+  }
+  (void)kBits;
+  return bad == 0;
+}
+
+}  // namespace
+
+bool Source::reals(int64_t pos, int64_t n, double* out) const {
+  if (tokens) {
+    bool ok = true;
+    for (int64_t i = 0; i < n; ++i) {
+      out[i] = tokens->values[size_t(pos + i)];
+      ok = ok && std::isfinite(out[i]);
+    }
+    return ok;
+  }
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+  const bool swap = !big_endian;
+#else
+  const bool swap = big_endian;
+#endif
+  const uint8_t* p = bytes + pos;
+  auto run = [&](int64_t a, int64_t b) {
+    return double_precision ? convert_run<uint64_t, double>(p, a, b, swap, out)
+                            : convert_run<uint32_t, float>(p, a, b, swap, out);
+  };
+  // Large runs on every core: the conversion, not the file, is the cost
+  // once the file is in the page cache.
+  const unsigned threads = std::min<unsigned>(std::max(1u, std::thread::hardware_concurrency()), 16);
+  if (n < (int64_t(1) << 20) || threads == 1) return run(0, n);
+  std::vector<std::thread> pool;
+  std::vector<char> ok(threads, 1);
+  const int64_t step = (n + threads - 1) / threads;
+  for (unsigned t = 1; t < threads; ++t)
+    pool.emplace_back([&, t] { ok[t] = run(std::min(n, t * step), std::min(n, (t + 1) * step)); });
+  ok[0] = run(0, std::min(n, step));
+  for (std::thread& th : pool) th.join();
+  return std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
 }
 
 }  // namespace plot3d_detail

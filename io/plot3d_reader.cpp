@@ -19,8 +19,9 @@ using namespace plot3d_detail;
 
 }  // namespace
 
-Plot3DReadResult read_plot3d_grid_bytes(const std::string& bytes, const std::string& name,
-                                        const Plot3DFormatHint& hint) {
+namespace {
+
+Plot3DReadResult read_grid(std::string_view bytes, const std::string& name, const Plot3DFormatHint& hint) {
   Tokens tokens;
   Detection det = detect(name, bytes, hint, {Kind::Grid}, "grid", &tokens);
   const Plan& p = det.plan;
@@ -44,7 +45,8 @@ Plot3DReadResult read_plot3d_grid_bytes(const std::string& bytes, const std::str
       std::vector<double>& v = *coords[d];
       v.resize(size_t(bp.nodes));
       const int64_t base = bp.data_pos + d * bp.nodes * rr;
-      for (int64_t n = 0; n < bp.nodes; ++n) {
+      if (src.reals(base, bp.nodes, v.data())) continue;
+      for (int64_t n = 0; n < bp.nodes; ++n) {  // one is not finite: find the first
         const double value = src.real(base + n * rr);
         if (!std::isfinite(value))
           throw InputError(name + ": block " + std::to_string(b) + ": " + node_text(bp, n) + ": " + kCoord[d] +
@@ -68,12 +70,8 @@ Plot3DReadResult read_plot3d_grid_bytes(const std::string& bytes, const std::str
   return result;
 }
 
-Plot3DReadResult read_plot3d_grid(const std::string& path, const Plot3DFormatHint& hint) {
-  return read_plot3d_grid_bytes(read_file_bytes(path), path, hint);
-}
-
-SolutionReadResult read_plot3d_solution_bytes(const std::string& bytes, const std::string& name,
-                                              const StructuredGrid& grid, const Plot3DFormatHint& hint) {
+SolutionReadResult read_solution(std::string_view bytes, const std::string& name, const StructuredGrid& grid,
+                                 const Plot3DFormatHint& hint) {
   const std::string lowered = lower(name);
   const bool by_name = ends_with(lowered, ".f") || ends_with(lowered, ".fun");
   const bool function_only = hint.function_file == 1 || (hint.function_file < 0 && by_name);
@@ -121,7 +119,8 @@ SolutionReadResult read_plot3d_solution_bytes(const std::string& bytes, const st
       std::vector<double>& out = bv.vars[size_t(v)];
       out.resize(size_t(bp.nodes));
       const int64_t base = bp.data_pos + v * bp.nodes * rr;
-      for (int64_t n = 0; n < bp.nodes; ++n) {
+      if (src.reals(base, bp.nodes, out.data())) continue;
+      for (int64_t n = 0; n < bp.nodes; ++n) {  // some are not finite: count them, name the first
         const double value = src.real(base + n * rr);
         if (!std::isfinite(value) && non_finite++ == 0)
           first_non_finite = "block " + std::to_string(b) + ", variable " + std::to_string(v) + ", " +
@@ -136,9 +135,28 @@ SolutionReadResult read_plot3d_solution_bytes(const std::string& bytes, const st
   return result;
 }
 
+}  // namespace
+
+Plot3DReadResult read_plot3d_grid_bytes(const std::string& bytes, const std::string& name,
+                                        const Plot3DFormatHint& hint) {
+  return read_grid(bytes, name, hint);
+}
+
+SolutionReadResult read_plot3d_solution_bytes(const std::string& bytes, const std::string& name,
+                                              const StructuredGrid& grid, const Plot3DFormatHint& hint) {
+  return read_solution(bytes, name, grid, hint);
+}
+
+// Files are mapped, not copied: large grids are read in one sequential pass.
+Plot3DReadResult read_plot3d_grid(const std::string& path, const Plot3DFormatHint& hint) {
+  const MappedFile file(path);
+  return read_grid(file.bytes(), path, hint);
+}
+
 SolutionReadResult read_plot3d_solution(const std::string& path, const StructuredGrid& grid,
                                         const Plot3DFormatHint& hint) {
-  return read_plot3d_solution_bytes(read_file_bytes(path), path, grid, hint);
+  const MappedFile file(path);
+  return read_solution(file.bytes(), path, grid, hint);
 }
 
 }  // namespace gridlight

@@ -58,10 +58,12 @@ GL_INLINE int maybe_inside(const real2 a, const real2 b, const real2 c, const re
     const real2 p0 = P[k], p1 = P[k == 2 ? 0 : k + 1];
     const real dx = p1.x - p0.x, dy = p1.y - p0.y, qx = px - p0.x, qy = py - p0.y;
     const real e = dx * qy - dy * qx;
-    const real tol = (real)1e-4 * (fabs(dx) + fabs(dy)) * (fabs(qx) + fabs(qy) + slack) +
-                     slack * (fabs(dx) + fabs(dy));
-    pos = pos && e > -tol;
-    neg = neg && e < tol;
+    /* |q| + |d| bounds the offset from either end of the edge, where the
+       renderer may evaluate it from */
+    const real ld = fabs(dx) + fabs(dy);
+    const real tol = (real)1e-4 * ld * (fabs(qx) + fabs(qy) + ld + slack) + slack * ld;
+    pos = pos && e >= -tol;
+    neg = neg && e <= tol;
   }
   return pos || neg;
 }

@@ -319,3 +319,25 @@ TEST(Renderer, UnderADeviceMemoryCapTheImageIsRenderedInBandsBitForBit) {
 }
 
 }  // namespace
+
+// The view sort culls a small face that covers none of its box's samples
+// (kernels/view_sort.cl, face_may_cover). The cull must never drop a face
+// the renderer would cross: images with and without it are bit-identical,
+// on a grid small on screen (many faces of a sample or less), orthographic
+// and perspective, 1 and 4 samples per pixel, float and double.
+TEST(Renderer, TheViewSortsExactCullChangesNoBit) {
+  DeviceOptions no_cull;
+  no_cull.build_options = "-DGL_EXACT_CULL_SAMPLES=0";
+  Device uncut(no_cull);
+  for (const std::vector<std::string>& sets :
+       {std::vector<std::string>{}, std::vector<std::string>{"camera.projection=perspective"},
+        std::vector<std::string>{"image.samples_per_pixel=4", "render.precision=double"}}) {
+    const Scene scene = demo(40, 30, sets);
+    const SceneData data = load_scene_data(scene);
+    const RenderResult culled = Renderer(device(), scene, data).render();
+    const RenderResult whole = Renderer(uncut, scene, data).render();
+    EXPECT_GT(culled.stats.faces_culled, whole.stats.faces_culled) << "the cull must have culled faces";
+    EXPECT_LT(culled.stats.face_references, whole.stats.face_references);
+    EXPECT_TRUE(same_bits(culled.image, whole.image));
+  }
+}
