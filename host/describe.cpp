@@ -198,7 +198,7 @@ DatasetDescription describe(const std::string& grid_path, const std::string& sol
   count_faces(sources, grid_path, device_options, &d);  // by the device's grid-setup kernel
   if (has_solution) {
     for (const std::string& name : scalar_names(solution)) {
-      ScalarRange r{name, inf, -inf};
+      ScalarRange r{name, inf, -inf, "", 1};
       for (size_t b = 0; b < grid.blocks.size(); ++b) {
         const std::vector<double> s = derive_scalar(solution, b, name);
         for (size_t n = 0; n < s.size(); ++n) {

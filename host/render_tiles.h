@@ -50,6 +50,10 @@ struct TileInputs {
   DeviceBuffer<uint32_t>* sample_counts = nullptr;
   DeviceBuffer<uint32_t>* sample_offsets = nullptr;
   DeviceBuffer<uint8_t>* store = nullptr;
+  // List entries per sample the view sort expects the longest list to need
+  // (its largest box density): the lists start that long where the device
+  // memory allows, so that tiles are not rendered twice.
+  double expected_list = 0;
 };
 
 struct TileRun {

@@ -245,6 +245,7 @@ class RendererImpl : public RendererBase {
     st.t_sort_allocate = vs.t_allocate;
     st.t_sort_fill = vs.t_fill;
     st.faces_in_image = vs.faces_in_image;
+    expected_list_ = vs.max_box_density;
     st.faces_culled = st.faces_total - st.faces_in_image;
     st.face_references = vs.references;
     report(progress, 0.1);
@@ -425,6 +426,7 @@ class RendererImpl : public RendererBase {
     in.tf = &tf_;
     in.wall_colors = &wall_colors_;
     in.image = &image_;
+    in.expected_list = expected_list_;
     in.sample_counts = &lists_.sample_counts();
     in.sample_offsets = &lists_.sample_offsets();
     in.store = &lists_.store();
@@ -484,7 +486,8 @@ class RendererImpl : public RendererBase {
   GlFrame fr_{};
   GlViewOf<Real> view_{};
   double pix_ = 1, t_center_ = 0;
-  std::array<float, 2> depth_range_ = {0, 0};  // the view sort's front-to-back order spans it
+  std::array<float, 2> depth_range_ = {0, 0};
+  double expected_list_ = 0;  // the view sort's estimate of the longest list  // the view sort's front-to-back order spans it
   std::array<double, 3> centre_{};
   bool nodes_uploaded_ = false;
   bool view_ok_ = false;  // the last set_view completed

@@ -37,6 +37,7 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
     counts_ = DeviceBuffer<uint32_t>(q_, n_tiles, "tile face counts");
     offsets_ = DeviceBuffer<uint32_t>(q_, n_tiles, "tile bucket offsets");
     cursors_ = DeviceBuffer<uint32_t>(q_, n_tiles, "tile bucket cursors");
+    areas_ = DeviceBuffer<uint32_t>(q_, n_tiles, "tile box areas");
     n_tiles_ = n_tiles;
   }
 
@@ -45,10 +46,11 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
   counts_.fill(q_, 0, "tile face counts");
   stats_.fill(q_, 0, "view sort statistics");
   bin_counts_.fill(q_, 0, "depth bin counts");
+  areas_.fill(q_, 0, "tile box areas");
   const float depth_scale = depth_hi > depth_lo ? float(double(kDepthBins) / (double(depth_hi) - double(depth_lo))) : 0.0f;
   for (const BlockRange& b : blocks) {
     set_args(count_, "view_sort_count", faces, cl_uint(b.face_first), cl_uint(b.face_count), nodes, fr, rects_,
-             counts_, stats_, depth_lo, depth_scale, cl_uint(kDepthBins), bins_, bin_counts_);
+             counts_, stats_, depth_lo, depth_scale, cl_uint(kDepthBins), bins_, bin_counts_, areas_);
     run_1d(q_, count_, b.face_count, 128, "view_sort_count");
   }
   q_.finish("view_sort_count");
@@ -68,6 +70,13 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
   const std::vector<uint32_t> stats = stats_.download(q_, "view sort statistics");
   r.faces_in_image = stats[0];
   r.references = stats[2];
+  {
+    const std::vector<uint32_t> areas = areas_.download(q_, "tile box areas");
+    const double ts = double(fr.tile) * double(fr.spp_side);
+    uint32_t most = 0;
+    for (uint32_t a : areas) most = std::max(most, a);
+    r.max_box_density = double(most) / (ts * ts);
+  }
   r.t_allocate = ms_since(t);
 
   // Fill, front to back.

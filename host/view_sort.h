@@ -17,6 +17,9 @@ struct ViewSortResult {
   uint64_t faces_in_image = 0;  // faces with at least one tile
   uint64_t references = 0;      // face references in all buckets
   double t_count = 0, t_allocate = 0, t_fill = 0;  // milliseconds
+  // The largest over tiles of the samples of its faces' boxes inside it per
+  // sample of the tile: a bound, in practice, on a tile's longest list.
+  double max_box_density = 0;
 };
 
 class ViewSort {
@@ -37,6 +40,7 @@ class ViewSort {
   // After run(): per tile its face count, its bucket's offset into refs().
   DeviceBuffer<uint32_t>& counts() { return counts_; }
   DeviceBuffer<uint32_t>& offsets() { return offsets_; }
+  DeviceBuffer<uint32_t>& areas() { return areas_; }  // per tile: samples of its faces' boxes inside it
   DeviceBuffer<uint32_t>& refs() { return refs_; }
   DeviceBuffer<cl_int4>& rects() { return rects_; }  // per face slot: its tile rectangle (empty: x0 > x1)
   // After run(): the faces in the image (faces_in_image of them), nearest first.
@@ -51,7 +55,7 @@ class ViewSort {
   cl::Kernel count_, order_kernel_, fill_;
   size_t n_tiles_ = 0;
   DeviceBuffer<cl_int4> rects_;
-  DeviceBuffer<uint32_t> counts_, offsets_, cursors_, refs_, stats_;
+  DeviceBuffer<uint32_t> counts_, offsets_, cursors_, refs_, stats_, areas_;
   DeviceBuffer<uint32_t> bins_;  // per face slot in the image: its bin of nearest depth
   DeviceBuffer<uint32_t> order_, bin_counts_, bin_offsets_;  // faces in the image, front to back
   DeviceBuffer<cl_uint2> order_rects_;                       // their tile rectangles, packed, in that order

@@ -22,7 +22,7 @@
 #endif
 #define L_SIZE (GL_TILE * GL_TILE)
 #define SPP (GL_SPP_SIDE * GL_SPP_SIDE)
-#define TRIS ((2 * GL_CHUNK + 7) / 8 * 8) /* a multiple of 8: cover_samples reads eight at a time */
+#define TRIS (2 * GL_CHUNK)
 #define TS (GL_TILE * GL_SPP_SIDE) /* tile side in samples */
 
 /* The staged triangles, structure of arrays. Edges k = 0, 1, 2 are (a,b),
@@ -303,87 +303,11 @@ GL_INLINE void scan_triangle(__local const TriCache* tc, const int q, __local ui
         const int px = sx / GL_SPP_SIDE, py = sy / GL_SPP_SIDE;
         const int ls = (py * GL_TILE + px) * SPP + (sy % GL_SPP_SIDE) * GL_SPP_SIDE + (sx % GL_SPP_SIDE);
         const uint c = atomic_inc(&lcnt[ls]);
-        if (c < (uint)fr.capacity) tf.lists[(size_t)ls * fr.capacity + c] = h;
+        if (c < (uint)fr.capacity) tf.lists[(size_t)ls * GL_LIST_STRIDE(fr.capacity) + c] = h;
       }
     }
   }
 }
-
-#ifdef GL_EXPERIMENT_PIXEL_COVER
-/* Coverage seen from the samples: each work-item tests its own samples
-   against the staged triangles, eight triangles at a time, with the same
-   edge values and inside rule as scan_triangle and no branch, as a lane mask;
-   each covered triangle's crossing then goes to the sample's own list (the
-   work-item owns its samples: no atomics). */
-GL_INLINE void cover_samples(__local const TriCache* tc, const int ntri, const int lx, const int ly,
-                             __local uint* lcnt, const GlFrame fr, const TileFrame tf) {
-  const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
-  for (int sm = 0; sm < SPP; ++sm) {
-    const int sx = lx * GL_SPP_SIDE + sm % GL_SPP_SIDE, sy = ly * GL_SPP_SIDE + sm / GL_SPP_SIDE;
-    const real Yup = gl_sample_y(tf.tile_sy + sy, GL_SPP_SIDE, fr);
-    const real X = ((real)(sx + tf.tile_sx) + (real)0.5) / (real)GL_SPP_SIDE;
-#ifdef GL_PERSPECTIVE
-    const real y = Yup / (real)fr.height - (real)0.5;
-    const real x = X / (real)fr.width - (real)0.5;
-#else
-    const real y = Yup;
-    const real x = X;
-#endif
-    const int ls = (ly * GL_TILE + lx) * SPP + sm;
-    __global Hit* list = tf.lists + (size_t)ls * fr.capacity;
-    uint n = lcnt[ls];
-    for (int q8 = 0; q8 < ntri; q8 += 8) {
-      const int8 spx = vload8(0, tc->spanx + q8), spy = vload8(0, tc->spany + q8);
-      /* an empty span (-1) has lo 0xffff > hi -1 */
-      const int8 inside = ((spx & 0xffff) <= (int8)(sx)) & ((int8)(sx) <= (spx >> 16)) &
-                          ((spy & 0xffff) <= (int8)(sy)) & ((int8)(sy) <= (spy >> 16)) & (lane + q8 < (int8)(ntri));
-      const uint8 tiev = vload8(0, tc->tie + q8);
-      real8 ov[3];
-      intr8 front = (intr8)(-1), back = (intr8)(-1);
-      for (int k = 0; k < 3; ++k) {
-        const real8 ax = vload8(0, tc->ax[k] + q8), ay = vload8(0, tc->ay[k] + q8);
-        const real8 dx = vload8(0, tc->dx[k] + q8);
-#ifdef GL_PERSPECTIVE
-        ov[k] = ax * x + ay * y - dx;
-#else
-        const real8 dy = vload8(0, tc->dy[k] + q8);
-        ov[k] = dx * (y - ay) - dy * (x - ax);
-#endif
-        const intr8 tk = -convert_intr8((tiev >> (uint)k) & (uint8)(1));
-        const intr8 zero = ov[k] == (real8)(0);
-        front = front & ((ov[k] > (real8)(0)) | (zero & tk));
-        back = back & ((ov[k] < (real8)(0)) | (zero & ~tk));
-      }
-#ifndef GL_PERSPECTIVE
-      back = (intr8)(0);
-#endif
-      const intr8 hit = (front | back) & convert_intr8(inside);
-      if (!any(hit)) continue;
-      real o0[8], o1[8], o2[8];
-      intr fr8[8], hv[8];
-      vstore8(ov[0], 0, o0);
-      vstore8(ov[1], 0, o1);
-      vstore8(ov[2], 0, o2);
-      vstore8(front, 0, fr8);
-      vstore8(hit, 0, hv);
-      for (int l = 0; l < 8; ++l) {
-        if (!hv[l]) continue;
-        real o[3] = {o0[l], o1[l], o2[l]};
-        if (!fr8[l]) {
-          o[0] = -o[0];
-          o[1] = -o[1];
-          o[2] = -o[2];
-        }
-        if (!(o[0] + o[1] + o[2] > 0)) continue;
-        const Hit h = crossing(tc, q8 + l, o, sx, y, fr, tf);
-        if (n < (uint)fr.capacity) list[n] = h;
-        ++n;
-      }
-    }
-    lcnt[ls] = n;
-  }
-}
-#endif
 
 /* Insertion sort of one sample's list by SPEC 6's order. */
 GL_INLINE void sort_list(__global Hit* list, const int n) {
@@ -424,7 +348,7 @@ GL_INLINE PixelCounts finish_pixel(const uint lid, const int pi, const int pj, _
       pc.need = max(pc.need, (uint)n);
       continue;
     }
-    __global Hit* list = tf.lists + (size_t)ls * fr.capacity;
+    __global Hit* list = tf.lists + (size_t)ls * GL_LIST_STRIDE(fr.capacity);
     const size_t gs = gl_sample_index(pi, pj, sm, GL_SPP_SIDE, fr);
 #if GL_TWO_PHASE == 1
     sample_counts[gs] = (uint)n;
@@ -433,6 +357,8 @@ GL_INLINE PixelCounts finish_pixel(const uint lid, const int pi, const int pj, _
     continue;
 #endif
 #ifdef GL_EXPERIMENT_COUNT_SHIFTS
+    /* Diagnostics, not an image: the statistics' intersections count the
+       list's inversions (=1) or descents (=0) before the sort instead. */
     {
       uint inv = 0, desc = 0;
       for (int a = 0; a < n; ++a) {
@@ -486,7 +412,7 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
   const CompositeArgs args = composite_args(fr, t_center, pix_per_unit, faces, nodes, tf_color, tf_opacity,
                                             wall_colors, knots, knot_grid);
   TileFrame tf;
-  tf.lists = scratch + (size_t)get_group_id(0) * L_SIZE * SPP * (size_t)fr.capacity;
+  tf.lists = scratch + (size_t)get_group_id(0) * L_SIZE * SPP * (size_t)GL_LIST_STRIDE(fr.capacity);
   uint work = 0;
 
   for (;;) {
@@ -515,11 +441,7 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
       barrier(CLK_LOCAL_MEM_FENCE);
       stage_chunk(&tc, &fc, lid, chunk, first + base, refs, faces, nodes, fr, tf);
       barrier(CLK_LOCAL_MEM_FENCE);
-#ifdef GL_EXPERIMENT_PIXEL_COVER
-      if (pi < fr.width && pj < fr.height) cover_samples(&tc, (int)(2 * chunk), lx, ly, lcnt, fr, tf);
-#else
       for (uint q = lid; q < 2 * chunk; q += L_SIZE) scan_triangle(&tc, (int)q, lcnt, fr, tf);
-#endif
     }
     barrier(CLK_LOCAL_MEM_FENCE);
 

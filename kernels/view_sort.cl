@@ -116,7 +116,10 @@ GL_INLINE float face_near_depth(const GlFace f, __global const real* nodes) {
 }
 
 /* Per face: its tile rectangle (x0, y0, x1, y1 in tiles; empty when culled),
-   one atomic count per touched tile and, for a face in the image, its bin
+   one atomic count per touched tile, the samples of its box inside each
+   (areas: summed over a tile's faces, divided by the tile's samples, a
+   tile's mean list length before the coverage test, which the renderer
+   sizes its lists by), and, for a face in the image, its bin
    of nearest depth (bins[f]) and one count in that bin: bin
    (d - depth_lo) * depth_scale of n_bins, clamped, where the host
    spans the data's depth range with the bins. stats: [0] faces in image,
@@ -126,7 +129,7 @@ __kernel void view_sort_count(__global const GlFace* faces, const uint face_base
                               __global const real* nodes, const GlFrame fr, __global int4* rects,
                               __global uint* counts, __global uint* stats, const float depth_lo,
                               const float depth_scale, const uint n_bins, __global uint* bins,
-                              __global uint* bin_counts) {
+                              __global uint* bin_counts, __global uint* areas) {
   __local uint l_stats[3];
   if (get_local_id(0) == 0) l_stats[0] = l_stats[1] = l_stats[2] = 0;
   barrier(CLK_LOCAL_MEM_FENCE);
@@ -142,7 +145,13 @@ __kernel void view_sort_count(__global const GlFace* faces, const uint face_base
         const int ts = fr.tile * fr.spp_side;
         t = (int4)(r.x / ts, r.y / ts, r.z / ts, r.w / ts);
         for (int ty = t.y; ty <= t.w; ++ty)
-          for (int tx = t.x; tx <= t.z; ++tx) atomic_inc(&counts[ty * fr.tiles_x + tx]);
+          for (int tx = t.x; tx <= t.z; ++tx) {
+            atomic_inc(&counts[ty * fr.tiles_x + tx]);
+            /* the samples of the face's box inside the tile */
+            const int w = min(r.z, tx * ts + ts - 1) - max(r.x, tx * ts) + 1;
+            const int h = min(r.w, ty * ts + ts - 1) - max(r.y, ty * ts) + 1;
+            atomic_add(&areas[ty * fr.tiles_x + tx], (uint)(w * h));
+          }
         atomic_inc(&l_stats[0]);
         atomic_add(&l_stats[2], (uint)((t.z - t.x + 1) * (t.w - t.y + 1)));
         const float bf = (face_near_depth(face, nodes) - depth_lo) * depth_scale;

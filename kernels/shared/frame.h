@@ -25,6 +25,14 @@
    is taken, in the precision at hand: (T)1 - (T)GL_OPACITY_CAP_GAP. */
 #define GL_OPACITY_CAP_GAP 1e-6
 
+/* Hits from one sample's list to the next in the tile renderer's scratch:
+   the capacity and a few more, so that lists do not start a power of two
+   apart (which maps every list's start to one cache set). */
+#ifndef GL_LIST_PAD
+#define GL_LIST_PAD 4
+#endif
+#define GL_LIST_STRIDE(capacity) ((capacity) + GL_LIST_PAD)
+
 typedef struct {
   gl_i32 width, height;   /* image in pixels */
   gl_i32 tile;            /* tile side in pixels */

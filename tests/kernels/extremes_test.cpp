@@ -208,20 +208,31 @@ TEST(Extremes, DepthComplexityAbove1000LosesNothing) {
     p[2] = k * 0.01;
     return p;
   });
-  json j = scene_json(12, 12);
-  j["camera"] = {{"position", {1.5, 1.5, 50}}, {"focal_point", {1.5, 1.5, 0}}, {"view_up", {0, 1, 0}},
-                 {"parallel_scale", 1.6}};
-  j["render"]["termination"] = 1;
-  j["transfer_function"]["opacity"] = json::array({json::array({0, 0.001}), json::array({1, 0.002})});
-  RenderResult r = render_scene(device(), parse_scene(j, ""), d);
-  EXPECT_GT(r.stats.tiles_rerendered, 0u) << "lists must have outgrown their first capacity";
-  // The centre pixel's ray lies inside the grid's x-y extent: 2000 crossings.
-  EXPECT_EQ(r.image.n[size_t(6) * 12 + 6], 2000.0f);
-  Image ref = reference::render_reference(parse_scene(j, ""), d);
-  double m = 0;
-  for (size_t i = 0; i < ref.rgba.size(); ++i) m = std::max(m, std::fabs(double(ref.rgba[i]) - r.image.rgba[i]));
-  EXPECT_LE(m, 1e-3);
-  for (size_t p = 0; p < ref.n.size(); ++p) ASSERT_EQ(ref.n[p], r.image.n[p]);
+  // Filling the image, the view sort's box density foresees lists of 2000
+  // and they start that long; small in the image (a sixteenth of its tile),
+  // the estimate falls short and the tile renders again with longer lists.
+  for (const double scale : {1.6, 6.0}) {
+    SCOPED_TRACE("parallel_scale " + std::to_string(scale));
+    json j = scene_json(12, 12);
+    j["camera"] = {{"position", {1.5, 1.5, 50}}, {"focal_point", {1.5, 1.5, 0}}, {"view_up", {0, 1, 0}},
+                   {"parallel_scale", scale}};
+    j["render"]["termination"] = 1;
+    j["transfer_function"]["opacity"] = json::array({json::array({0, 0.001}), json::array({1, 0.002})});
+    RenderResult r = render_scene(device(), parse_scene(j, ""), d);
+    EXPECT_GE(r.stats.list_capacity, 2000u);
+    if (scale < 2) {
+      EXPECT_EQ(r.stats.tiles_rerendered, 0u) << "the lists were sized from the view sort";
+    } else {
+      EXPECT_GT(r.stats.tiles_rerendered, 0u) << "lists must have outgrown their first capacity";
+    }
+    // The centre pixel's ray lies inside the grid's x-y extent: 2000 crossings.
+    EXPECT_EQ(r.image.n[size_t(6) * 12 + 6], 2000.0f);
+    Image ref = reference::render_reference(parse_scene(j, ""), d);
+    double m = 0;
+    for (size_t i = 0; i < ref.rgba.size(); ++i) m = std::max(m, std::fabs(double(ref.rgba[i]) - r.image.rgba[i]));
+    EXPECT_LE(m, 1e-3);
+    for (size_t p = 0; p < ref.n.size(); ++p) ASSERT_EQ(ref.n[p], r.image.n[p]);
+  }
 }
 
 TEST(Extremes, OneByOneAnd8192By8192Images) {

@@ -378,6 +378,7 @@ struct HostSort {
   uint64_t in_image = 0, culled = 0, references = 0, straddling = 0;
   uint64_t culled_uncovered = 0;  // culled although its box holds a sample
   std::set<uint32_t> either;      // in the image, but the kernel may cull it
+  std::map<uint32_t, std::map<uint32_t, uint32_t>> box_samples;  // per face in image: per tile, samples of its box
 };
 
 // +1: point (x, y) clearly inside triangle a b c (image plane), -1 clearly
@@ -434,10 +435,12 @@ HostSort host_sort(const SortConfig& cfg, const std::vector<GlFace>& faces, cons
         tiles.insert(uint32_t(ty * tiles_x + tx));
         r = {std::min(r[0], tx), std::min(r[1], ty), std::max(r[2], tx), std::max(r[3], ty)};
         in_box.push_back({x, y});
+        ++h.box_samples[f][uint32_t(ty * tiles_x + tx)];
       }
     }
     if (tiles.empty()) {
       ++h.culled;
+      h.box_samples.erase(f);
       continue;
     }
     if (!whole && in_box.size() <= GL_EXACT_CULL_SAMPLES) {
@@ -454,6 +457,7 @@ HostSort host_sort(const SortConfig& cfg, const std::vector<GlFace>& faces, cons
       if (outside) {
         ++h.culled;
         ++h.culled_uncovered;
+        h.box_samples.erase(f);
         continue;
       }
       if (!inside) h.either.insert(f);
@@ -529,6 +533,7 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
         for (int tx = r[0]; tx <= r[2]; ++tx) want.buckets[size_t(ty) * size_t(fr.tiles_x) + size_t(tx)].erase(f);
       want.references -= uint64_t(r[2] - r[0] + 1) * uint64_t(r[3] - r[1] + 1);
       want.rects.erase(f);
+      want.box_samples.erase(f);
       --want.in_image;
       ++want.culled;
     }
@@ -567,6 +572,17 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
   }
   EXPECT_EQ(expect_offset, got.references) << "buckets add up to the references";
 
+  // Per tile, the samples of its faces' boxes inside it (the lists' sizing).
+  {
+    std::vector<uint32_t> want_areas(n_tiles, 0);
+    for (const auto& [f, per_tile] : want.box_samples)
+      for (const auto& [t, n] : per_tile) want_areas[t] += n;
+    EXPECT_EQ(sort.areas().download(q, "areas"), want_areas) << "tile box areas";
+    const double ts = double(cfg.tile) * cfg.q;
+    EXPECT_DOUBLE_EQ(got.max_box_density,
+                     double(*std::max_element(want_areas.begin(), want_areas.end())) / (ts * ts));
+  }
+
   // The faces in the image in front-to-back order (the fill's order): each
   // once, by nearest node depth up to one of the sort's bins.
   {
@@ -600,12 +616,14 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
     DeviceBuffer<cl_int4> k_rects(q, faces.size(), "rects");
     DeviceBuffer<uint32_t> k_counts(q, n_tiles, "counts"), k_stats(q, 4, "stats");
     DeviceBuffer<uint32_t> k_bins(q, faces.size(), "depth bins"), k_bin_counts(q, 4, "depth bin counts");
+    DeviceBuffer<uint32_t> k_areas(q, n_tiles, "tile box areas");
+    k_areas.fill(q, 0, "tile box areas");
     k_counts.fill(q, 0, "counts");
     k_stats.fill(q, 0, "stats");
     k_bin_counts.fill(q, 0, "depth bin counts");
     for (const BlockRange& b : dg.blocks) {
       set_args(count, "view_sort_count", dg.faces, cl_uint(b.face_first), cl_uint(b.face_count), d_nodes.buffer(),
-               fr, k_rects, k_counts, k_stats, 0.0f, 0.0f, cl_uint(4), k_bins, k_bin_counts);
+               fr, k_rects, k_counts, k_stats, 0.0f, 0.0f, cl_uint(4), k_bins, k_bin_counts, k_areas);
       run_1d(q, count, b.face_count, 128, "view_sort_count");
     }
     q.finish("view_sort_count");
