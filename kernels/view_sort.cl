@@ -125,14 +125,18 @@ GL_INLINE float face_near_depth(const GlFace f, __global const real* nodes) {
    spans the data's depth range with the bins. stats: [0] faces in image,
    [1] faces culled, [2] references; summed per work-group in local memory
    first, so the shared counters see one atomic per group, not per face. */
-__kernel void view_sort_count(__global const GlFace* faces, const uint face_base, const uint n_faces,
+/* The count pass's work-group size (the host launches it so). */
+#define GL_COUNT_GROUP 128
+
+__kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1))) void view_sort_count(__global const GlFace* faces, const uint face_base, const uint n_faces,
                               __global const real* nodes, const GlFrame fr, __global int4* rects,
                               __global uint* counts, __global uint* stats, const float depth_lo,
                               const float depth_scale, const uint n_bins, __global uint* bins,
                               __global uint* bin_counts, __global uint* areas) {
-  __local uint l_stats[3];
-  if (get_local_id(0) == 0) l_stats[0] = l_stats[1] = l_stats[2] = 0;
-  barrier(CLK_LOCAL_MEM_FENCE);
+  /* per work-item statistics, summed by work-item 0 (no local atomics: on a
+     CPU each is a locked instruction, three per face) */
+  __local uint l_stats[3][GL_COUNT_GROUP];
+  uint in_image = 0, culled = 0, refs = 0;
   const uint f = face_base + get_global_id(0);
   if (f < face_base + n_faces) {
     const GlFace face = faces[f];
@@ -140,7 +144,7 @@ __kernel void view_sort_count(__global const GlFace* faces, const uint face_base
     if (face.kind != GL_FACE_NONE) {
       const int4 r = face_sample_rect(face, nodes, fr);
       if (r.x > r.z || !face_may_cover(face, nodes, fr, r)) {
-        atomic_inc(&l_stats[1]);
+        culled = 1;
       } else {
         const int ts = fr.tile * fr.spp_side;
         t = (int4)(r.x / ts, r.y / ts, r.z / ts, r.w / ts);
@@ -152,8 +156,8 @@ __kernel void view_sort_count(__global const GlFace* faces, const uint face_base
             const int h = min(r.w, ty * ts + ts - 1) - max(r.y, ty * ts) + 1;
             atomic_add(&areas[ty * fr.tiles_x + tx], (uint)(w * h));
           }
-        atomic_inc(&l_stats[0]);
-        atomic_add(&l_stats[2], (uint)((t.z - t.x + 1) * (t.w - t.y + 1)));
+        in_image = 1;
+        refs = (uint)((t.z - t.x + 1) * (t.w - t.y + 1));
         const float bf = (face_near_depth(face, nodes) - depth_lo) * depth_scale;
         const uint bin = isfinite(bf) ? (uint)clamp((int)clamp(bf, 0.0f, (float)n_bins), 0, (int)n_bins - 1) : 0u;
         bins[f] = bin;
@@ -162,11 +166,18 @@ __kernel void view_sort_count(__global const GlFace* faces, const uint face_base
     }
     rects[f] = t;
   }
+  const uint lid = get_local_id(0);
+  l_stats[0][lid] = in_image;
+  l_stats[1][lid] = culled;
+  l_stats[2][lid] = refs;
   barrier(CLK_LOCAL_MEM_FENCE);
-  if (get_local_id(0) == 0) {
-    atomic_add(&stats[0], l_stats[0]);
-    atomic_add(&stats[1], l_stats[1]);
-    atomic_add(&stats[2], l_stats[2]);
+  if (lid == 0) {
+    uint sum[3] = {0, 0, 0};
+    for (uint i = 0; i < get_local_size(0); ++i)
+      for (int k = 0; k < 3; ++k) sum[k] += l_stats[k][i];
+    atomic_add(&stats[0], sum[0]);
+    atomic_add(&stats[1], sum[1]);
+    atomic_add(&stats[2], sum[2]);
   }
 }
 
