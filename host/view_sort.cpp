@@ -12,7 +12,7 @@ double ms_since(Clock::time_point t) { return std::chrono::duration<double, std:
 }  // namespace
 
 ViewSort::ViewSort(ClQueue& q, uint64_t face_slots) : q_(q) {
-  rects_ = DeviceBuffer<cl_int4>(q, size_t(face_slots), "face tile rectangles");
+  rects_ = DeviceBuffer<cl_uint2>(q, size_t(face_slots), "face tile rectangles");
   bins_ = DeviceBuffer<uint32_t>(q, size_t(face_slots), "face depth bins");
   order_ = DeviceBuffer<uint32_t>(q, size_t(face_slots), "face depth order");
   order_rects_ = DeviceBuffer<cl_uint2>(q, size_t(face_slots), "face depth order rectangles");

@@ -42,7 +42,8 @@ class ViewSort {
   DeviceBuffer<uint32_t>& offsets() { return offsets_; }
   DeviceBuffer<uint32_t>& areas() { return areas_; }  // per tile: samples of its faces' boxes inside it
   DeviceBuffer<uint32_t>& refs() { return refs_; }
-  DeviceBuffer<cl_int4>& rects() { return rects_; }  // per face slot: its tile rectangle (empty: x0 > x1)
+  // Per face slot: its tile rectangle, packed x0 | y0 << 16, x1 | y1 << 16 (empty: x0 > x1).
+  DeviceBuffer<cl_uint2>& rects() { return rects_; }
   // After run(): the faces in the image (faces_in_image of them), nearest first.
   DeviceBuffer<uint32_t>& order() { return order_; }
   DeviceBuffer<uint32_t>& bins() { return bins_; }  // per face in the image: its depth bin
@@ -54,7 +55,7 @@ class ViewSort {
   static constexpr uint32_t kDepthBins = 16384;
   cl::Kernel count_, order_kernel_, fill_;
   size_t n_tiles_ = 0;
-  DeviceBuffer<cl_int4> rects_;
+  DeviceBuffer<cl_uint2> rects_;
   DeviceBuffer<uint32_t> counts_, offsets_, cursors_, refs_, stats_, areas_;
   DeviceBuffer<uint32_t> bins_;  // per face slot in the image: its bin of nearest depth
   DeviceBuffer<uint32_t> order_, bin_counts_, bin_offsets_;  // faces in the image, front to back

@@ -115,7 +115,7 @@ GL_INLINE float face_near_depth(const GlFace f, __global const real* nodes) {
   return (float)d;
 }
 
-/* Per face: its tile rectangle (x0, y0, x1, y1 in tiles; empty when culled),
+/* Per face: its tile rectangle (x0, y0, x1, y1 in tiles, packed; empty when culled: x0 > x1),
    one atomic count per touched tile, the samples of its box inside each
    (areas: summed over a tile's faces, divided by the tile's samples, a
    tile's mean list length before the coverage test, which the renderer
@@ -125,11 +125,19 @@ GL_INLINE float face_near_depth(const GlFace f, __global const real* nodes) {
    spans the data's depth range with the bins. stats: [0] faces in image,
    [1] faces culled, [2] references; summed per work-group in local memory
    first, so the shared counters see one atomic per group, not per face. */
+/* A tile rectangle packed in 8 bytes (tile indices stay below 2^16): x0 | y0 << 16, x1 | y1 << 16. */
+GL_INLINE uint2 pack_rect(const int4 t) {
+  return (uint2)((uint)t.x | ((uint)t.y << 16), (uint)t.z | ((uint)t.w << 16));
+}
+GL_INLINE int4 unpack_rect(const uint2 p) {
+  return (int4)((int)(p.x & 0xffffu), (int)(p.x >> 16), (int)(p.y & 0xffffu), (int)(p.y >> 16));
+}
+
 /* The count pass's work-group size (the host launches it so). */
 #define GL_COUNT_GROUP 128
 
 __kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1))) void view_sort_count(__global const GlFace* faces, const uint face_base, const uint n_faces,
-                              __global const real* nodes, const GlFrame fr, __global int4* rects,
+                              __global const real* nodes, const GlFrame fr, __global uint2* rects,
                               __global uint* counts, __global uint* stats, const float depth_lo,
                               const float depth_scale, const uint n_bins, __global uint* bins,
                               __global uint* bin_counts, __global uint* areas) {
@@ -164,7 +172,7 @@ __kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1))) void view_s
         atomic_inc(&bin_counts[bin]);
       }
     }
-    rects[f] = t;
+    rects[f] = pack_rect(t);
   }
   const uint lid = get_local_id(0);
   l_stats[0][lid] = in_image;
@@ -187,18 +195,18 @@ __kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1))) void view_s
    scan allocated; this pass scatters. The order inside a bin depends on
    atomic timing; the images do not (every sample's list is sorted by
    SPEC 6's total order), only the sorting work does. */
-__kernel void view_sort_order(const uint face_base, const uint n_faces, __global const int4* rects,
+__kernel void view_sort_order(const uint face_base, const uint n_faces, __global const uint2* rects,
                               __global const uint* bins, __global const uint* bin_offsets, __global uint* bin_cursors,
                               __global uint* order, __global uint2* order_rects) {
   const uint f = face_base + get_global_id(0);
   if (f >= face_base + n_faces) return;
-  const int4 t = rects[f];
+  const uint2 pr = rects[f];
+  const int4 t = unpack_rect(pr);
   if (t.x > t.z) return;
   const uint b = bins[f];
   const uint i = bin_offsets[b] + atomic_inc(&bin_cursors[b]);
   order[i] = f;
-  /* the tile rectangle beside it (tiles count below 2^16 a side), so the fill reads both in sequence */
-  order_rects[i] = (uint2)((uint)t.x | ((uint)t.y << 16), (uint)t.z | ((uint)t.w << 16));
+  order_rects[i] = pr; /* beside it, so the fill reads both in sequence */
 }
 
 /* Per face of the image, in front-to-back order: write its index into each
@@ -218,8 +226,7 @@ __kernel void view_sort_fill(__global const uint* order, const uint n_faces, __g
     const uint i = base + (uint)get_local_id(0);
     if (i < n_faces) {
       const uint f = order[i];
-      const uint2 pr = order_rects[i];
-      const int4 t = (int4)((int)(pr.x & 0xffffu), (int)(pr.x >> 16), (int)(pr.y & 0xffffu), (int)(pr.y >> 16));
+      const int4 t = unpack_rect(order_rects[i]);
       for (int ty = t.y + ((g - t.y % G) % G + G) % G; ty <= t.w; ty += G)
         for (int tx = t.x; tx <= t.z; ++tx) {
           const int tile = ty * tiles_x + tx;

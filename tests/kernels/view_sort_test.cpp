@@ -402,6 +402,11 @@ int host_inside(const std::array<double, 3>& a, const std::array<double, 3>& b, 
   return some_pos && some_neg ? -1 : 0;
 }
 
+// A packed tile rectangle (kernels/view_sort.cl): x0, y0, x1, y1.
+std::array<int, 4> unpack(const cl_uint2& p) {
+  return {int(p.s[0] & 0xffffu), int(p.s[0] >> 16), int(p.s[1] & 0xffffu), int(p.s[1] >> 16)};
+}
+
 HostSort host_sort(const SortConfig& cfg, const std::vector<GlFace>& faces, const Synthetic& syn) {
   const int q = cfg.q, tiles_x = (cfg.width + cfg.tile - 1) / cfg.tile, tiles_y = (cfg.height + cfg.tile - 1) / cfg.tile;
   const int ts = cfg.tile * q;
@@ -513,7 +518,7 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
   DeviceBuffer<float> d_nodes(q, syn.nodes, "synthetic nodes");
   ViewSort sort(q, dg.face_slots);
   sort.set_geometry(cfg.perspective ? " -DGL_PERSPECTIVE" : "");
-  sort.rects().fill(q, cl_int4{{7, 7, 7, 7}}, "rects");  // stale values must be overwritten
+  sort.rects().fill(q, cl_uint2{{7u | 7u << 16, 7u | 7u << 16}}, "rects");  // stale values must be overwritten
   // The depth range the front-to-back order spans: the nodes' (with a
   // margin, as the renderer's bounding sphere gives).
   double zlo = 1e300, zhi = -1e300;
@@ -525,9 +530,9 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
   const ViewSortResult got = sort.run(dg.faces, d_nodes.buffer(), fr, dg.blocks, depth_lo, depth_hi);
   // Faces with a sample near an edge: the kernel's tolerance decides.
   {
-    const std::vector<cl_int4> k_rects = sort.rects().download(q, "rects");
+    const std::vector<cl_uint2> k_rects = sort.rects().download(q, "rects");
     for (uint32_t f : want.either) {
-      if (k_rects[f].s[0] <= k_rects[f].s[2]) continue;
+      if (unpack(k_rects[f])[0] <= unpack(k_rects[f])[2]) continue;
       const auto& r = want.rects.at(f);
       for (int ty = r[1]; ty <= r[3]; ++ty)
         for (int tx = r[0]; tx <= r[2]; ++tx) want.buckets[size_t(ty) * size_t(fr.tiles_x) + size_t(tx)].erase(f);
@@ -544,14 +549,14 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
   ASSERT_EQ(counts.size(), n_tiles);
   for (size_t t = 0; t < n_tiles; ++t) EXPECT_EQ(counts[t], want.buckets[t].size()) << "tile " << t << " count";
 
-  std::vector<cl_int4> rects = sort.rects().download(q, "rects");
+  std::vector<cl_uint2> rects = sort.rects().download(q, "rects");
   for (uint32_t f = 0; f < faces.size(); ++f) {
-    const cl_int4& r = rects[f];
+    const std::array<int, 4> r = unpack(rects[f]);
     auto it = want.rects.find(f);
     if (it == want.rects.end()) {
-      EXPECT_GT(r.s[0], r.s[2]) << "face " << f << " (kind " << faces[f].kind << ") must have an empty rect";
+      EXPECT_GT(r[0], r[2]) << "face " << f << " (kind " << faces[f].kind << ") must have an empty rect";
     } else {
-      EXPECT_EQ((std::array<int, 4>{r.s[0], r.s[1], r.s[2], r.s[3]}), it->second) << "face " << f << " tile rect";
+      EXPECT_EQ(r, it->second) << "face " << f << " tile rect";
     }
   }
 
@@ -613,7 +618,7 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
   // first and the last, so a culled count that goes wrong shows only here.
   {
     cl::Kernel count = q.runtime().kernel("view_sort", "view_sort_count", cfg.perspective ? " -DGL_PERSPECTIVE" : "");
-    DeviceBuffer<cl_int4> k_rects(q, faces.size(), "rects");
+    DeviceBuffer<cl_uint2> k_rects(q, faces.size(), "rects");
     DeviceBuffer<uint32_t> k_counts(q, n_tiles, "counts"), k_stats(q, 4, "stats");
     DeviceBuffer<uint32_t> k_bins(q, faces.size(), "depth bins"), k_bin_counts(q, 4, "depth bin counts");
     DeviceBuffer<uint32_t> k_areas(q, n_tiles, "tile box areas");
