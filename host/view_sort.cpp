@@ -14,8 +14,6 @@ double ms_since(Clock::time_point t) { return std::chrono::duration<double, std:
 ViewSort::ViewSort(ClQueue& q, uint64_t face_slots) : q_(q) {
   rects_ = DeviceBuffer<cl_uint2>(q, size_t(face_slots), "face tile rectangles");
   bins_ = DeviceBuffer<uint32_t>(q, size_t(face_slots), "face depth bins");
-  order_ = DeviceBuffer<uint32_t>(q, size_t(face_slots), "face depth order");
-  order_rects_ = DeviceBuffer<cl_uint2>(q, size_t(face_slots), "face depth order rectangles");
   bin_counts_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin counts");
   bin_offsets_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin offsets");
   stats_ = DeviceBuffer<uint32_t>(q, 4, "view sort statistics");
@@ -61,15 +59,26 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
   t = Clock::now();
   exclusive_scan(q_, counts_, offsets_, n_tiles);
   exclusive_scan(q_, bin_counts_, bin_offsets_, kDepthBins);
+  const std::vector<uint32_t> stats = stats_.download(q_, "view sort statistics");
+  r.faces_in_image = stats[0];
+  r.references = stats[2];
+  // The order holds only the faces in the image: grown (with an eighth to
+  // spare, so that turning the view does not reallocate each frame), never
+  // shrunk, never past the face slots.
+  if (order_.size() < std::max<uint64_t>(1, r.faces_in_image)) {
+    const uint64_t need = std::max<uint64_t>(1, r.faces_in_image);
+    const size_t n = size_t(std::min<uint64_t>(std::max<uint64_t>(need, rects_.size()), need + need / 8));
+    order_ = DeviceBuffer<uint32_t>();
+    order_rects_ = DeviceBuffer<cl_uint2>();
+    order_ = DeviceBuffer<uint32_t>(q_, n, "face depth order");
+    order_rects_ = DeviceBuffer<cl_uint2>(q_, n, "face depth order rectangles");
+  }
   bin_counts_.fill(q_, 0, "depth bin cursors");
   for (const BlockRange& b : blocks) {
     set_args(order_kernel_, "view_sort_order", cl_uint(b.face_first), cl_uint(b.face_count), rects_, bins_,
              bin_offsets_, bin_counts_, order_, order_rects_);
     run_1d(q_, order_kernel_, b.face_count, 0, "view_sort_order");
   }
-  const std::vector<uint32_t> stats = stats_.download(q_, "view sort statistics");
-  r.faces_in_image = stats[0];
-  r.references = stats[2];
   {
     const std::vector<uint32_t> areas = areas_.download(q_, "tile box areas");
     const double ts = double(fr.tile) * double(fr.spp_side);
