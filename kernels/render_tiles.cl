@@ -44,7 +44,7 @@ typedef struct {
 /* Where the tile being rendered lies, and where its samples' lists are. */
 typedef struct {
   int tile_sx, tile_sy; /* the tile's first sample column and row */
-  __global Hit* lists;  /* sample ls (local index) has its list at lists + ls * capacity */
+  __global Hit* lists;  /* sample ls (local index) has its list at lists + ls * GL_LIST_STRIDE(capacity) */
 } TileFrame;
 
 /* Sorts three (global node index << 2 | node slot) keys ascending. */
