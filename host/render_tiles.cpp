@@ -106,6 +106,13 @@ cl::Kernel& TileRenderer<Real>::kernel(TilePass pass) {
 }
 
 template <class Real>
+uint64_t TileRenderer<Real>::list_bytes(uint32_t capacity) const {
+  const uint64_t hit = std::is_same<Real, double>::value ? sizeof(GlHitD) : sizeof(GlHitF);
+  return uint64_t(groups_) * uint64_t(tile_) * uint64_t(tile_) * uint64_t(spp_side_) * uint64_t(spp_side_) *
+         GL_LIST_STRIDE(uint64_t(capacity)) * hit;
+}
+
+template <class Real>
 TileRun TileRenderer<Real>::run(TilePass pass, const TileInputs& in, const ProgressFn& progress) {
   TileRun r;
   // Lists as long as the view sort expects, within an eighth of the device
@@ -113,17 +120,15 @@ TileRun TileRenderer<Real>::run(TilePass pass, const TileInputs& in, const Progr
   // re-render their tiles below.
   {
     const DeviceInfo& info = q_.info();
-    const uint64_t per_entry = uint64_t(groups_) * uint64_t(tile_) * uint64_t(tile_) * uint64_t(spp_side_) *
-                               uint64_t(spp_side_) * (std::is_same<Real, double>::value ? sizeof(GlHitD) : sizeof(GlHitF));
     const uint64_t budget = std::min<uint64_t>(info.max_alloc, std::max<uint64_t>(uint64_t(64) << 20, info.global_mem / 8));
     uint32_t want = capacity_;
     while (want < in.expected_list && want < (1u << 20)) want *= 2;
-    while (want > capacity_ && GL_LIST_STRIDE(uint64_t(want)) * per_entry > budget) want /= 2;
+    while (want > capacity_ && list_bytes(want) > budget) want /= 2;
     capacity_ = std::max(capacity_, want);
     // Where the device cannot hold even these in one buffer (a small device,
     // or a memory cap): shorter lists, down to 16 entries; tiles whose lists
     // outgrow them re-render below (and fail there if they cannot fit).
-    while (capacity_ > 16 && GL_LIST_STRIDE(uint64_t(capacity_)) * per_entry > info.max_alloc) capacity_ /= 2;
+    while (capacity_ > 16 && list_bytes(capacity_) > info.max_alloc) capacity_ /= 2;
   }
   work_.fill(q_, 0, "worker work");
   // Only the tiles of this run write their need (a band renders some).
@@ -155,9 +160,7 @@ void TileRenderer<Real>::run_batches(TilePass pass, const TileInputs& in, Device
   GlFrame fr = in.frame;
   fr.capacity = int(capacity_);
   const size_t L = size_t(tile_) * size_t(tile_);
-  const size_t spp = size_t(spp_side_) * size_t(spp_side_);
-  const size_t hit = std::is_same<Real, double>::value ? sizeof(GlHitD) : sizeof(GlHitF);
-  const uint64_t scratch_bytes = uint64_t(groups_) * L * spp * GL_LIST_STRIDE(uint64_t(capacity_)) * hit;
+  const uint64_t scratch_bytes = list_bytes(capacity_);
   if (scratch_.size() < scratch_bytes) scratch_ = DeviceBuffer<uint8_t>(q_, size_t(scratch_bytes), "intersection lists");
   const char* kn = "render_tiles";
   cl::Kernel& k = kernel(pass);

@@ -84,6 +84,8 @@ class TileRenderer {
   void run_batches(TilePass pass, const TileInputs& in, DeviceBuffer<uint32_t>& tasks, size_t n_tasks,
                    const ProgressFn& progress);
   cl::Kernel& kernel(TilePass pass);
+  // Bytes of all workers' intersection lists at `capacity` entries per sample.
+  uint64_t list_bytes(uint32_t capacity) const;
 
   ClQueue& q_;
   std::string options_;  // of the Composite pass

@@ -486,8 +486,8 @@ class RendererImpl : public RendererBase {
   GlFrame fr_{};
   GlViewOf<Real> view_{};
   double pix_ = 1, t_center_ = 0;
-  std::array<float, 2> depth_range_ = {0, 0};
-  double expected_list_ = 0;  // the view sort's estimate of the longest list  // the view sort's front-to-back order spans it
+  std::array<float, 2> depth_range_ = {0, 0};  // the view sort's front-to-back order spans it
+  double expected_list_ = 0;                    // the view sort's estimate of the longest list
   std::array<double, 3> centre_{};
   bool nodes_uploaded_ = false;
   bool view_ok_ = false;  // the last set_view completed

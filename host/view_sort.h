@@ -24,6 +24,9 @@ struct ViewSortResult {
 
 class ViewSort {
  public:
+  // Bins of the faces' front-to-back order (kernels/view_sort.cl).
+  static constexpr uint32_t kDepthBins = 16384;
+
   ViewSort(ClQueue& q, uint64_t face_slots);
   // Kernels for the nodes' projection and precision: -DGL_PERSPECTIVE and/or
   // -DGL_DOUBLE (before the first run).
@@ -46,13 +49,10 @@ class ViewSort {
   DeviceBuffer<cl_uint2>& rects() { return rects_; }
   // After run(): the faces in the image (faces_in_image of them), nearest first.
   DeviceBuffer<uint32_t>& order() { return order_; }
-  DeviceBuffer<uint32_t>& bins() { return bins_; }  // per face in the image: its depth bin
 
  private:
   ClQueue& q_;
   std::string geometry_;
-  // Bins of the faces' front-to-back order (kernels/view_sort.cl).
-  static constexpr uint32_t kDepthBins = 16384;
   cl::Kernel count_, order_kernel_, fill_;
   size_t n_tiles_ = 0;
   DeviceBuffer<cl_uint2> rects_;

@@ -386,7 +386,7 @@ namespace {
 // The exponent test, not std::isfinite, so that the loops vectorize.
 template <class U, class F>
 bool convert_run(const uint8_t* p, int64_t a, int64_t b, bool swap, double* out) {
-  constexpr int kBits = sizeof(U) * 8, kMant = sizeof(U) == 4 ? 23 : 52;
+  constexpr int kMant = sizeof(U) == 4 ? 23 : 52;
   constexpr U kExp = sizeof(U) == 4 ? U(0xff) : U(0x7ff);
   U bad = 0;
   for (int64_t i = a; i < b; ++i) {
@@ -401,7 +401,6 @@ bool convert_run(const uint8_t* p, int64_t a, int64_t b, bool swap, double* out)
     std::memcpy(&f, &u, sizeof(U));
     out[i] = double(f);
   }
-  (void)kBits;
   return bad == 0;
 }
 

@@ -548,25 +548,27 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
     }
     /* The segment from the previous hit to this one, when inside. */
     if (!stopped && k > 0 && parity.odd > 0 && h.t > t0) {
-      real ts = pt;
-      if (pt < t0) { /* clip the segment at t = 0 */
-        const real fs = (t0 - pt) / (h.t - pt);
-        if (averaged) {
-          /* the segment starts at t = 0: its start values and alpha replace
-             the previous hit's (which nothing reads after this hit) */
-          tf_fast(a->knots, a->knot_grid, fr, ps + (h.s - ps) * fs, &prho, &pc0, &pc1, &pc2);
-          ch.alpha[j] = GL_ALPHA((prho + rho) * (real)0.5 * (h.t - t0));
-        }
+      real ts = pt, ss = ps; /* where the segment starts: t and s */
+      if (pt < t0) {
+        /* Clipped at t = 0 (h.t > t0, so the rest has length > 0): the
+           segment from there replaces what the chunk holds for this hit,
+           and (averaged) its start values replace the previous hit's, which
+           nothing reads after this hit. */
+        ss = ps + (h.s - ps) * ((t0 - pt) / (h.t - pt));
         ts = t0;
+        if (averaged) {
+          tf_fast(a->knots, a->knot_grid, fr, ss, &prho, &pc0, &pc1, &pc2);
+          ch.alpha[j] = GL_ALPHA((prho + rho) * (real)0.5 * (h.t - t0));
+        } else if (preint) {
+          preint_value(ptab, fr, ss, &pv, GL_PRE_SLOTS - 2);
+          preint_value(ptab, fr, h.s, &pv, GL_PRE_SLOTS - 1);
+          preint_segment(&pv, GL_PRE_SLOTS - 2, GL_PRE_SLOTS - 1, h.t - t0, &ch.alpha[j], &ch.r[j], &ch.g[j],
+                         &ch.b[j]);
+        }
       }
       const real len = h.t - ts;
       if (len > 0) {
         if (preint) {
-          if (ts != pt) { /* clipped at t = 0: the segment from there replaces the chunk's */
-            preint_value(ptab, fr, ps + (h.s - ps) * ((t0 - pt) / (h.t - pt)), &pv, GL_PRE_SLOTS - 2);
-            preint_value(ptab, fr, h.s, &pv, GL_PRE_SLOTS - 1);
-            preint_segment(&pv, GL_PRE_SLOTS - 2, GL_PRE_SLOTS - 1, len, &ch.alpha[j], &ch.r[j], &ch.g[j], &ch.b[j]);
-          }
           const real alpha = ch.alpha[j];
           C[0] += T * ch.r[j];
           C[1] += T * ch.g[j];
@@ -574,8 +576,7 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
           T *= (real)1 - alpha;
         } else if (fr.optical_model == GL_MODEL_EXACT) {
           real col[3], Ts;
-          segment_exact(a->tf_color, a->tf_opacity, fr, ts == pt ? ps : ps + (h.s - ps) * ((t0 - pt) / (h.t - pt)),
-                        h.s, len, col, &Ts);
+          segment_exact(a->tf_color, a->tf_opacity, fr, ss, h.s, len, col, &Ts);
           for (int ch3 = 0; ch3 < 3; ++ch3) C[ch3] += T * col[ch3];
           T *= Ts;
         } else {

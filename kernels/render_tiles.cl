@@ -47,6 +47,11 @@ typedef struct {
   __global Hit* lists;  /* sample ls (local index) has its list at lists + ls * GL_LIST_STRIDE(capacity) */
 } TileFrame;
 
+/* Sample ls's list (local index). */
+GL_INLINE __global Hit* sample_list(const TileFrame tf, const int ls, const GlFrame fr) {
+  return tf.lists + (size_t)ls * GL_LIST_STRIDE(fr.capacity);
+}
+
 /* Sorts three (global node index << 2 | node slot) keys ascending. */
 GL_INLINE void sort3(ulong* v) {
   for (int i = 0; i < 2; ++i)
@@ -303,7 +308,7 @@ GL_INLINE void scan_triangle(__local const TriCache* tc, const int q, __local ui
         const int px = sx / GL_SPP_SIDE, py = sy / GL_SPP_SIDE;
         const int ls = (py * GL_TILE + px) * SPP + (sy % GL_SPP_SIDE) * GL_SPP_SIDE + (sx % GL_SPP_SIDE);
         const uint c = atomic_inc(&lcnt[ls]);
-        if (c < (uint)fr.capacity) tf.lists[(size_t)ls * GL_LIST_STRIDE(fr.capacity) + c] = h;
+        if (c < (uint)fr.capacity) sample_list(tf, ls, fr)[c] = h;
       }
     }
   }
@@ -348,7 +353,7 @@ GL_INLINE PixelCounts finish_pixel(const uint lid, const int pi, const int pj, _
       pc.need = max(pc.need, (uint)n);
       continue;
     }
-    __global Hit* list = tf.lists + (size_t)ls * GL_LIST_STRIDE(fr.capacity);
+    __global Hit* list = sample_list(tf, ls, fr);
     const size_t gs = gl_sample_index(pi, pj, sm, GL_SPP_SIDE, fr);
 #if GL_TWO_PHASE == 1
     sample_counts[gs] = (uint)n;

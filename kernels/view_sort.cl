@@ -8,44 +8,68 @@
 #include "shared/real.h"
 #include "shared/view.h"
 
-/* Sample-index rectangle of a face, inclusive, or empty (x0 > x1). */
-GL_INLINE int4 face_sample_rect(const GlFace f, __global const real* nodes, const GlFrame fr) {
-  real xmin = REAL_MAX, xmax = -REAL_MAX, ymin = REAL_MAX, ymax = -REAL_MAX;
-  int whole = 0;
+/* A face's four nodes as the count pass needs them, read once: image-plane
+   position (perspective: projected), list depth (orthographic: from the
+   centre plane; perspective: -camera z), and whether its projection is
+   unbounded (a node on or across the eye plane, or not finite). */
+typedef struct {
+  real2 p[4];
+  real depth[4];
+  int whole;    /* its box is the whole image */
+  int in_front; /* every node in front of the eye (always, orthographic) */
+} FaceScreen;
+
+GL_INLINE FaceScreen face_screen(const GlFace f, __global const real* nodes, const GlFrame fr) {
+  FaceScreen s;
+  s.whole = 0;
 #ifdef GL_PERSPECTIVE
   int front = 0, back = 0;
 #endif
   for (int c = 0; c < 4; ++c) {
     const uint n = f.v[c];
     real X = nodes[4 * n], Y = nodes[4 * n + 1];
+    const real z = nodes[4 * n + 2];
 #ifdef GL_PERSPECTIVE
-    const real cw = nodes[4 * n + 2];
-    if (cw < 0) ++front;
-    else if (cw > 0) ++back;
-    else whole = 1;
-    X = gl_project_x(X, cw, fr);
-    Y = gl_project_y(Y, cw, fr);
-    if (!isfinite(X) || !isfinite(Y)) whole = 1;
+    if (z < 0) ++front;
+    else if (z > 0) ++back;
+    else s.whole = 1;
+    X = gl_project_x(X, z, fr);
+    Y = gl_project_y(Y, z, fr);
+    if (!isfinite(X) || !isfinite(Y)) s.whole = 1;
+    s.depth[c] = -z;
+#else
+    s.depth[c] = z;
 #endif
-    xmin = fmin(xmin, X);
-    xmax = fmax(xmax, X);
-    ymin = fmin(ymin, Y);
-    ymax = fmax(ymax, Y);
+    s.p[c] = (real2)(X, Y);
   }
 #ifdef GL_PERSPECTIVE
   /* Straddling the eye plane: its projection is unbounded. */
-  if (front && back) whole = 1;
+  if (front && back) s.whole = 1;
+  s.in_front = front == 4;
+#else
+  s.in_front = 1;
 #endif
+  return s;
+}
+
+/* Sample-index rectangle of a face, inclusive, or empty (x0 > x1). */
+GL_INLINE int4 face_sample_rect(const FaceScreen* s, const GlFrame fr) {
+  real xmin = REAL_MAX, xmax = -REAL_MAX, ymin = REAL_MAX, ymax = -REAL_MAX;
+  for (int c = 0; c < 4; ++c) {
+    xmin = fmin(xmin, s->p[c].x);
+    xmax = fmax(xmax, s->p[c].x);
+    ymin = fmin(ymin, s->p[c].y);
+    ymax = fmax(ymax, s->p[c].y);
+  }
   const int q = fr.spp_side;
   const int sw = fr.width * q, sh = fr.height * q;
-  if (whole) return (int4)(0, 0, sw - 1, sh - 1);
+  if (s->whole) return (int4)(0, 0, sw - 1, sh - 1);
   real fx0, fx1, fy0, fy1;
   gl_sample_box(xmin, xmax, ymin, ymax, q, fr, &fx0, &fx1, &fy0, &fy1);
   if (fx1 < 0 || fy1 < 0 || fx0 > sw - 1 || fy0 > sh - 1 || fx0 > fx1 || fy0 > fy1) return (int4)(1, 1, 0, 0);
   return (int4)((int)fmax(fx0, (real)0), (int)fmax(fy0, (real)0), (int)fmin(fx1, (real)(sw - 1)),
                 (int)fmin(fy1, (real)(sh - 1)));
 }
-
 
 /* Whether sample point (px, py) may lie in triangle a, b, c (image-plane
    pixels): a conservative test, which keeps every point within a small
@@ -68,25 +92,13 @@ GL_INLINE int maybe_inside(const real2 a, const real2 b, const real2 c, const re
   return pos || neg;
 }
 
-/* Whether a face with sample rectangle r (not the whole image) may cover a
-   sample: always when r holds more than GL_EXACT_CULL_SAMPLES samples,
-   otherwise if one of them may lie in one of its two triangles (v0 v1 v2,
-   v0 v2 v3). */
-GL_INLINE int face_may_cover(const GlFace f, __global const real* nodes, const GlFrame fr, const int4 r) {
+/* Whether a face with sample rectangle r may cover a sample: always when r
+   holds more than GL_EXACT_CULL_SAMPLES samples, or the face's projection
+   is unbounded or not wholly in front of the eye; otherwise if one of them
+   may lie in one of its two triangles (v0 v1 v2, v0 v2 v3). */
+GL_INLINE int face_may_cover(const FaceScreen* s, const GlFrame fr, const int4 r) {
   const int q = fr.spp_side;
-  if ((r.z - r.x + 1) * (r.w - r.y + 1) > GL_EXACT_CULL_SAMPLES) return 1;
-  real2 P[4];
-  for (int c = 0; c < 4; ++c) {
-    const uint n = f.v[c];
-#ifdef GL_PERSPECTIVE
-    const real cw = nodes[4 * n + 2];
-    if (!(cw < 0)) return 1; /* at or behind the eye plane: not tested */
-    P[c] = (real2)(gl_project_x(nodes[4 * n], cw, fr), gl_project_y(nodes[4 * n + 1], cw, fr));
-    if (!isfinite(P[c].x) || !isfinite(P[c].y)) return 1;
-#else
-    P[c] = (real2)(nodes[4 * n], nodes[4 * n + 1]);
-#endif
-  }
+  if ((r.z - r.x + 1) * (r.w - r.y + 1) > GL_EXACT_CULL_SAMPLES || s->whole || !s->in_front) return 1;
 #ifdef GL_PERSPECTIVE
   /* the projection is arithmetic the renderer does not do: a wider tolerance */
   const real slack = (real)1e-5 * (real)(fr.width + fr.height);
@@ -96,35 +108,18 @@ GL_INLINE int face_may_cover(const GlFace f, __global const real* nodes, const G
   for (int gy = r.y; gy <= r.w; ++gy)
     for (int gx = r.x; gx <= r.z; ++gx) {
       const real px = gl_sample_x(gx, q), py = gl_sample_y(gy, q, fr);
-      if (maybe_inside(P[0], P[1], P[2], px, py, slack) || maybe_inside(P[0], P[2], P[3], px, py, slack)) return 1;
+      if (maybe_inside(s->p[0], s->p[1], s->p[2], px, py, slack) ||
+          maybe_inside(s->p[0], s->p[2], s->p[3], px, py, slack))
+        return 1;
     }
   return 0;
 }
 
-/* Depth of a face's nearest node along the view (list t: orthographic, the
-   depth from the centre plane; perspective, -camera z). */
-GL_INLINE float face_near_depth(const GlFace f, __global const real* nodes) {
-  real d = REAL_MAX;
-  for (int c = 0; c < 4; ++c) {
-#ifdef GL_PERSPECTIVE
-    d = fmin(d, -nodes[4 * f.v[c] + 2]);
-#else
-    d = fmin(d, nodes[4 * f.v[c] + 2]);
-#endif
-  }
-  return (float)d;
+/* The list depth of a face's nearest node. */
+GL_INLINE float face_near_depth(const FaceScreen* s) {
+  return (float)fmin(fmin(s->depth[0], s->depth[1]), fmin(s->depth[2], s->depth[3]));
 }
 
-/* Per face: its tile rectangle (x0, y0, x1, y1 in tiles, packed; empty when culled: x0 > x1),
-   one atomic count per touched tile, the samples of its box inside each
-   (areas: summed over a tile's faces, divided by the tile's samples, a
-   tile's mean list length before the coverage test, which the renderer
-   sizes its lists by), and, for a face in the image, its bin
-   of nearest depth (bins[f]) and one count in that bin: bin
-   (d - depth_lo) * depth_scale of n_bins, clamped, where the host
-   spans the data's depth range with the bins. stats: [0] faces in image,
-   [1] faces culled, [2] references; summed per work-group in local memory
-   first, so the shared counters see one atomic per group, not per face. */
 /* A tile rectangle packed in 8 bytes (tile indices stay below 2^16): x0 | y0 << 16, x1 | y1 << 16. */
 GL_INLINE uint2 pack_rect(const int4 t) {
   return (uint2)((uint)t.x | ((uint)t.y << 16), (uint)t.z | ((uint)t.w << 16));
@@ -136,11 +131,21 @@ GL_INLINE int4 unpack_rect(const uint2 p) {
 /* The count pass's work-group size (the host launches it so). */
 #define GL_COUNT_GROUP 128
 
-__kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1))) void view_sort_count(__global const GlFace* faces, const uint face_base, const uint n_faces,
-                              __global const real* nodes, const GlFrame fr, __global uint2* rects,
-                              __global uint* counts, __global uint* stats, const float depth_lo,
-                              const float depth_scale, const uint n_bins, __global uint* bins,
-                              __global uint* bin_counts, __global uint* areas) {
+/* Per face: its tile rectangle (x0, y0, x1, y1 in tiles, packed; empty when culled: x0 > x1),
+   one atomic count per touched tile, the samples of its box inside each
+   (areas: summed over a tile's faces, divided by the tile's samples, a
+   tile's mean list length before the coverage test, which the renderer
+   sizes its lists by), and, for a face in the image, its bin
+   of nearest depth (bins[f]) and one count in that bin: bin
+   (d - depth_lo) * depth_scale of n_bins, clamped, where the host
+   spans the data's depth range with the bins. stats: [0] faces in image,
+   [1] faces culled, [2] references; summed per work-group in local memory
+   first, so the shared counters see one atomic per group, not per face. */
+__kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1)))
+void view_sort_count(__global const GlFace* faces, const uint face_base, const uint n_faces,
+                     __global const real* nodes, const GlFrame fr, __global uint2* rects, __global uint* counts,
+                     __global uint* stats, const float depth_lo, const float depth_scale, const uint n_bins,
+                     __global uint* bins, __global uint* bin_counts, __global uint* areas) {
   /* per work-item statistics, summed by work-item 0 (no local atomics: on a
      CPU each is a locked instruction, three per face) */
   __local uint l_stats[3][GL_COUNT_GROUP];
@@ -150,8 +155,9 @@ __kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1))) void view_s
     const GlFace face = faces[f];
     int4 t = (int4)(1, 1, 0, 0);
     if (face.kind != GL_FACE_NONE) {
-      const int4 r = face_sample_rect(face, nodes, fr);
-      if (r.x > r.z || !face_may_cover(face, nodes, fr, r)) {
+      const FaceScreen sc = face_screen(face, nodes, fr);
+      const int4 r = face_sample_rect(&sc, fr);
+      if (r.x > r.z || !face_may_cover(&sc, fr, r)) {
         culled = 1;
       } else {
         const int ts = fr.tile * fr.spp_side;
@@ -166,8 +172,8 @@ __kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1))) void view_s
           }
         in_image = 1;
         refs = (uint)((t.z - t.x + 1) * (t.w - t.y + 1));
-        const float bf = (face_near_depth(face, nodes) - depth_lo) * depth_scale;
-        const uint bin = isfinite(bf) ? (uint)clamp((int)clamp(bf, 0.0f, (float)n_bins), 0, (int)n_bins - 1) : 0u;
+        const float bf = (face_near_depth(&sc) - depth_lo) * depth_scale;
+        const uint bin = isfinite(bf) ? (uint)clamp(bf, 0.0f, (float)(n_bins - 1)) : 0u;
         bins[f] = bin;
         atomic_inc(&bin_counts[bin]);
       }

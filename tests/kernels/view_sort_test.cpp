@@ -606,7 +606,7 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
       }
       return d;
     };
-    const double bin = (double(depth_hi) - double(depth_lo)) / 16384.0 * 1.001 + 1e-6 * std::max(1.0, std::fabs(zhi));
+    const double bin = (double(depth_hi) - double(depth_lo)) / ViewSort::kDepthBins * 1.001 + 1e-6 * std::max(1.0, std::fabs(zhi));
     size_t inversions = 0;
     for (size_t i = 1; i < order.size(); ++i)
       if (near_depth(order[i]) < near_depth(order[i - 1]) - bin) ++inversions;
