@@ -12,6 +12,8 @@
 // meshes plug in the same way (docs/DESIGN.md, "Adding a face source").
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "gridlight/scene.h"
 #include "host/cl_runtime.h"
@@ -39,6 +41,11 @@ struct FacePlacement {
   uint32_t block = 0;       // global block number (GlFace.block)
 };
 
+// A run of a block's face slots, block-local.
+struct SlotRun {
+  uint64_t first = 0, count = 0;
+};
+
 class FaceSource {
  public:
   virtual ~FaceSource() = default;
@@ -59,11 +66,52 @@ class FaceSource {
   // GL_WALL_KIND(wall_index); `faces` points at the block's first slot on the
   // host. A kind without wall surfaces throws InputError naming the key.
   virtual void mark_wall(const WallSpec& wall, const std::string& key, uint32_t wall_index, GlFace* faces) const {
-    (void)wall;
     (void)wall_index;
     (void)faces;
+    check_wall(wall, key);
+  }
+  // Throws mark_wall's InputError for a wall this kind of block cannot have.
+  virtual void check_wall(const WallSpec& wall, const std::string& key) const {
     throw InputError(key + ".block: block " + std::to_string(wall.block) + " is " + kind() +
                      "; walls name surfaces of structured blocks");
+  }
+
+  // The block in parts, for a render in batches (docs/DESIGN.md, "Batches"):
+  // part [l0, l1) of its layers() layers (a structured block: cell layers
+  // along k; other kinds: one layer, the whole block). Parts that tile the
+  // block hold each face slot once, with the kind it has in the whole block.
+  virtual uint32_t layers() const { return 1; }
+  // Its nodes, block-local: {first, count}; and its face slots as runs of
+  // the block's slots, ascending (a part's slots are numbered run after run).
+  virtual std::pair<uint64_t, uint64_t> part_nodes(uint32_t l0, uint32_t l1) const {
+    (void)l0;
+    (void)l1;
+    return {0, nodes().count};
+  }
+  virtual std::vector<SlotRun> part_runs(uint32_t l0, uint32_t l1) const {
+    (void)l0;
+    (void)l1;
+    return {{0, face_slots()}};
+  }
+  uint64_t part_slots(uint32_t l0, uint32_t l1) const {
+    uint64_t n = 0;
+    for (const SlotRun& r : part_runs(l0, l1)) n += r.count;
+    return n;
+  }
+  // build_faces for a part: at.node_first is the index its first node
+  // (part_nodes().first) gets, at.face_first its first slot's.
+  virtual void build_part(ClQueue& q, DeviceBuffer<GlFace>& faces, const FacePlacement& at, uint32_t l0,
+                          uint32_t l1) const {
+    (void)l0;
+    (void)l1;
+    build_faces(q, faces, at);
+  }
+  // mark_wall for a part: `faces` points at its first slot on the host.
+  virtual void mark_wall_part(const WallSpec& wall, const std::string& key, uint32_t wall_index, GlFace* faces,
+                              uint32_t l0, uint32_t l1) const {
+    (void)l0;
+    (void)l1;
+    mark_wall(wall, key, wall_index, faces);
   }
 };
 

@@ -44,17 +44,16 @@ std::vector<BlockRange> lay_out_blocks(const std::vector<const FaceSource*>& sou
 }
 
 DeviceGrid setup_grid(ClQueue& q, const std::vector<const FaceSource*>& sources, const std::vector<WallSpec>& walls,
-                      const std::string& origin) {
+                      const std::string& origin, bool prepared) {
   DeviceGrid g;
-  for (const FaceSource* s : sources) s->prepare(q);
+  if (!prepared)
+    for (const FaceSource* s : sources) s->prepare(q);
   g.blocks = lay_out_blocks(sources, origin);
   for (const BlockRange& r : g.blocks) {
     g.node_count += r.node_count;
     g.face_slots += r.face_count;
   }
-  if (walls.size() > GL_MAX_WALLS)
-    throw InputError("walls: " + std::to_string(walls.size()) + " walls, more than the " +
-                     std::to_string(GL_MAX_WALLS) + " the renderer indexes");
+  check_walls(sources, walls);
   g.faces = DeviceBuffer<GlFace>(q, size_t(g.face_slots), "face list");
   for (size_t b = 0; b < sources.size(); ++b)
     sources[b]->build_faces(q, g.faces, {g.blocks[b].node_first, g.blocks[b].face_first, gl_u32(b)});
@@ -63,9 +62,6 @@ DeviceGrid setup_grid(ClQueue& q, const std::vector<const FaceSource*>& sources,
   for (size_t w = 0; w < walls.size(); ++w) {
     const WallSpec& ws = walls[w];
     const std::string key = "walls." + std::to_string(w);
-    if (ws.block < 0 || size_t(ws.block) >= sources.size())
-      throw InputError(key + ".block: block " + std::to_string(ws.block) + " does not exist (the data has " +
-                       std::to_string(sources.size()) + " blocks)");
     const size_t b = size_t(ws.block);
     sources[b]->mark_wall(ws, key, gl_u32(w), faces.data() + g.blocks[b].face_first);
   }
@@ -73,6 +69,20 @@ DeviceGrid setup_grid(ClQueue& q, const std::vector<const FaceSource*>& sources,
   g.counts = count_faces(faces.data(), faces.size());
   for (const BlockRange& r : g.blocks) g.block_counts.push_back(count_faces(faces.data() + r.face_first, r.face_count));
   return g;
+}
+
+void check_walls(const std::vector<const FaceSource*>& sources, const std::vector<WallSpec>& walls) {
+  if (walls.size() > GL_MAX_WALLS)
+    throw InputError("walls: " + std::to_string(walls.size()) + " walls, more than the " +
+                     std::to_string(GL_MAX_WALLS) + " the renderer indexes");
+  for (size_t w = 0; w < walls.size(); ++w) {
+    const WallSpec& ws = walls[w];
+    const std::string key = "walls." + std::to_string(w);
+    if (ws.block < 0 || size_t(ws.block) >= sources.size())
+      throw InputError(key + ".block: block " + std::to_string(ws.block) + " does not exist (the data has " +
+                       std::to_string(sources.size()) + " blocks)");
+    sources[size_t(ws.block)]->check_wall(ws, key);
+  }
 }
 
 bool live_bounds(const std::vector<const FaceSource*>& sources, std::array<double, 6>* box) {

@@ -38,9 +38,13 @@ std::vector<BlockRange> lay_out_blocks(const std::vector<const FaceSource*>& sou
 
 // Builds the face list; `walls` as in the scene (wall w marks faces
 // GL_WALL_KIND(w)). Throws InputError naming "walls.N.block" for a block that
-// does not exist or has no wall surfaces.
+// does not exist or has no wall surfaces. prepared: the sources' prepare()
+// has run.
 DeviceGrid setup_grid(ClQueue& q, const std::vector<const FaceSource*>& sources, const std::vector<WallSpec>& walls,
-                      const std::string& origin);
+                      const std::string& origin, bool prepared = false);
+
+// The checks of setup_grid's walls without a face list (a render in batches).
+void check_walls(const std::vector<const FaceSource*>& sources, const std::vector<WallSpec>& walls);
 
 // Bounding box of the live nodes {xmin, ymin, zmin, xmax, ymax, zmax}; false
 // when no node is live.

@@ -7,6 +7,7 @@
 //   task order      host/task_order (kernels/task_order.cl)
 //   tile rendering  host/render_tiles (kernels/render_tiles.cl, kernels/composite.h)
 //   two-phase       host/two_phase (kernels/composite.cl)
+//   batches         host/batches, host/merge_lists (kernels/merge_lists.cl)
 //   statistics      host/stats
 #include "gridlight/renderer.h"
 
@@ -16,8 +17,10 @@
 #include <limits>
 #include <memory>
 
+#include "host/batches.h"
 #include "host/geometry_faces.h"
 #include "host/grid_setup.h"
+#include "host/merge_lists.h"
 #include "host/render_tiles.h"
 #include "host/structured_faces.h"
 #include "host/unstructured_faces.h"
@@ -84,7 +87,7 @@ class RendererImpl : public RendererBase {
   static constexpr bool kDouble = std::is_same<Real, double>::value;
 
   RendererImpl(Device& device, const Scene& scene, const SceneData& data, const RenderOptions& options)
-      : q_(device.runtime()), options_(options), data_(data), transform_(q_), tiles_(q_), lists_(q_) {
+      : q_(device.runtime()), options_(options), data_(data), transform_(q_), tiles_(q_), lists_(q_), merged_(q_) {
     const auto t_start = Clock::now();
     const DeviceInfo& info = q_.info();
     if (kDouble && !info.fp64)
@@ -96,15 +99,24 @@ class RendererImpl : public RendererBase {
     base_.device = info.name + " (" + info.platform + ")";
     tile_ = scene.render.tile;
 
-    // Grid setup: every block's faces and their kinds, then walls.
+    // Grid setup: every block's faces and their kinds, then walls; or, when
+    // they do not fit the device, the batches' (each frame, batch by batch).
     auto t = Clock::now();
     owned_sources_ = make_face_sources(data, scene.walls.size());
     sources_ = pointers(owned_sources_);
-    grid_ = setup_grid(q_, sources_, scene.walls, data.path);
+    for (const FaceSource* s : sources_) s->prepare(q_);
+    blocks_ = lay_out_blocks(sources_, data.path);
+    walls_ = scene.walls;
+    choose_batches();
+    if (batched_) {
+      check_walls(sources_, walls_);
+    } else {
+      grid_ = setup_grid(q_, sources_, scene.walls, data.path, true);
+      base_.faces_total = grid_.counts.existing();
+    }
     if (scene.walls.empty()) base_.skipped.push_back("walls: none in the scene, no wall marking or shading");
     if (data.blocks.size() == 1 && sources_[0]->kind() == "structured" && sources_[0]->nodes().iblank == nullptr)
       base_.skipped.push_back("iblank: none, every cell live");
-    base_.faces_total = grid_.counts.existing();
     base_.t_grid_setup = ms_since(t);
 
     // Scalar range and diagonal of live nodes (for "auto" range and unit distance).
@@ -123,7 +135,7 @@ class RendererImpl : public RendererBase {
     fr_.n_walls = int(scene.walls.size());
     fr_.n_geometry = int(data.geometry.size());
 
-    sort_ = std::make_unique<ViewSort>(q_, grid_.face_slots);
+    sort_ = std::make_unique<ViewSort>(q_, batched_ ? max_batch_slots_ : grid_.face_slots);
     q_.runtime().kernel("scan", "scan_blocks");
     q_.runtime().kernel("task_order", "task_keys");
     set_view(scene.camera, scene.image);
@@ -169,7 +181,8 @@ class RendererImpl : public RendererBase {
       visible.push_back(b);
     }
     visible_ranges_.clear();
-    for (size_t b : visible) visible_ranges_.push_back(grid_.blocks[b]);
+    if (!batched_)
+      for (size_t b : visible) visible_ranges_.push_back(grid_.blocks[b]);
 
     // Nodes relative to the centre of the visible blocks' live nodes (double
     // on the host, then Real): keeps float precision for grids far from the
@@ -181,7 +194,10 @@ class RendererImpl : public RendererBase {
       if (!live_bounds(vis, &vbox)) vbox = box_;  // the visible blocks are all blanked
     }
     const std::array<double, 3> centre = {(vbox[0] + vbox[3]) / 2, (vbox[1] + vbox[4]) / 2, (vbox[2] + vbox[5]) / 2};
-    if (!nodes_uploaded_ || centre != centre_) {
+    if (batched_) {
+      centre_ = centre;  // each batch uploads its nodes in its frame
+      batches_ = plan_batches(sources_, visible, limits_);
+    } else if (!nodes_uploaded_ || centre != centre_) {
       std::vector<std::vector<double>> scalar;
       for (const DataBlock& b : data_.blocks) scalar.push_back(b.scalar);
       for (const SurfaceMesh& g : data_.geometry) scalar.emplace_back(g.x.size(), 0.0);  // geometry has none
@@ -212,8 +228,14 @@ class RendererImpl : public RendererBase {
       while (rows > tile_ && !DeviceImage::fits(q_, W_, rows, 0.25)) rows = std::max(tile_, rows / 2 / tile_ * tile_);
       band_rows_ = std::min(rows, H_);
     }
+    if (batched_ && band_rows_ < H_)
+      throw DeviceError("too little device memory for a " + std::to_string(W_) + "x" + std::to_string(H_) +
+                        " image of a grid rendered in batches: gridlight splits the grid into batches or the image "
+                        "into bands, not both (a smaller image fits " + q_.info().name + ")");
     image_.resize(q_, W_, band_rows_);
-    lists_.set_view(size_t(W_) * size_t(H_) * size_t(q_side_) * size_t(q_side_), q_side_, geo);
+    const size_t samples = size_t(W_) * size_t(H_) * size_t(q_side_) * size_t(q_side_);
+    lists_.set_view(samples, q_side_, geo);
+    merged_.set_view(samples, q_side_, geo);
     view_ok_ = true;
   }
 
@@ -227,6 +249,7 @@ class RendererImpl : public RendererBase {
 
   RenderResult frame(const ProgressFn& progress, TilePass pass) override {
     require_view();
+    if (batched_) return batched_frame(progress);
     const auto t_start = Clock::now();
     RenderResult result;
     result.stats = stats_base();
@@ -278,6 +301,7 @@ class RendererImpl : public RendererBase {
   // sample's list length, then, when the lists fit the budget, a second pass
   // that stores each sorted list for recomposite().
   RenderResult frame_keep_lists(const ProgressFn& progress) override {
+    if (batched_) return frame(progress, TilePass::Composite);  // keeps the merged lists
     if (band_rows_ < H_) {
       // Lists of a banded image are not kept: a re-composite renders anew.
       lists_.drop();
@@ -308,11 +332,17 @@ class RendererImpl : public RendererBase {
 
   RenderResult recomposite() override {
     require_view();
-    if (!lists_.kept()) return frame_keep_lists(nullptr);
+    if (batched_ ? !merged_.kept() : !lists_.kept()) return frame_keep_lists(nullptr);
     const auto t = Clock::now();
     RenderResult result;
     result.stats = stats_base();
-    lists_.composite(tile_inputs());
+    if (batched_) {
+      merged_.composite(tile_inputs());
+      result.stats.batches = uint32_t(batches_.size());
+      result.stats.batch_slots = max_batch_slots_;
+    } else {
+      lists_.composite(tile_inputs());
+    }
     result.stats.t_composite = ms_since(t);
     result.image = image_.download(q_);
     result.stats.t_total = ms_since(t);
@@ -324,6 +354,154 @@ class RendererImpl : public RendererBase {
   const std::array<double, 6>& live_box() const override { return box_; }
 
  private:
+  // Device bytes per face slot of the grid in core: the face (24), its view
+  // sort rectangle, depth bin and order (24), about 1.5 bucket references.
+  static constexpr uint64_t kBytesPerSlot = 56;
+
+  // In core when the whole grid's faces, nodes and buckets fit three
+  // quarters of the device memory (each buffer one allocation); otherwise in
+  // batches, each within a quarter of it, the rest left to the lists and the
+  // image.
+  void choose_batches() {
+    uint64_t slots = 0, nodes = 0;
+    for (const BlockRange& r : blocks_) {
+      slots += r.face_count;
+      nodes += r.node_count;
+    }
+    const DeviceInfo& info = q_.info();
+    const uint64_t per_node = 8 * sizeof(Real);  // positions and scalar, in and transformed
+    const bool fits = kBytesPerSlot * slots + per_node * nodes <= info.global_mem / 4 * 3 &&
+                      sizeof(GlFace) * slots <= info.max_alloc && 4 * sizeof(Real) * nodes <= info.max_alloc;
+    batched_ = options_.batch_slots > 0 || !fits;
+    if (!batched_) return;
+    limits_ = BatchLimits{};
+    limits_.max_slots = info.max_alloc / sizeof(GlFace);
+    if (options_.batch_slots > 0) limits_.max_slots = std::min(limits_.max_slots, options_.batch_slots);
+    limits_.max_nodes = info.max_alloc / (4 * sizeof(Real));
+    limits_.max_bytes = info.global_mem / 4;
+    limits_.bytes_per_slot = kBytesPerSlot;
+    limits_.bytes_per_node = per_node;
+    // The view sort holds the largest batch any view can plan.
+    max_batch_slots_ = std::min({limits_.max_slots, limits_.max_bytes / kBytesPerSlot, std::max<uint64_t>(slots, 1)});
+  }
+
+  // A frame in batches (docs/DESIGN.md, "Batches"): each batch of blocks or
+  // slabs set up, transformed, view-sorted and rendered to sorted per-sample
+  // lists (the two-phase passes), which merge into the frame's lists; the
+  // merged lists are composited once, and kept for re-compositing.
+  RenderResult batched_frame(const ProgressFn& progress) {
+    const auto t_start = Clock::now();
+    RenderResult result;
+    result.stats = stats_base();
+    RenderStats& st = result.stats;
+    merged_.clear();
+    std::vector<uint32_t> counts(n_tiles_, 0), tstats(2 * n_tiles_, 0), work;
+    const bool count_kinds = !faces_counted_;
+    FaceCounts kinds;
+    double t_merge = 0;
+    const size_t n_batches = batches_.size();
+    for (size_t bi = 0; bi < n_batches; ++bi) {
+      const Batch& batch = batches_[bi];
+      auto part = [&](double f) { return 0.05 + 0.85 * (double(bi) + f) / double(n_batches); };
+      auto t = Clock::now();
+      build_batch(q_, sources_, blocks_, walls_, batch, count_kinds, &batch_);
+      if (count_kinds) {
+        kinds.internal += batch_.counts.internal;
+        kinds.external += batch_.counts.external;
+        kinds.wall += batch_.counts.wall;
+        kinds.geometry += batch_.counts.geometry;
+      }
+      std::vector<NodePart> nodes;
+      for (const BatchPart& p : batch.parts)
+        nodes.push_back({sources_[p.source], scalar_of(p.source), p.node_first, p.node_count});
+      transform_.upload_parts(nodes, centre_.data());
+      st.t_grid_setup += ms_since(t);
+      t = Clock::now();
+      transform_.run(view_);
+      st.t_transform += ms_since(t);
+      const ViewSortResult vs =
+          sort_->run(batch_.faces, transform_.nodes().buffer(), fr_, batch_.ranges, depth_range_[0], depth_range_[1]);
+      st.t_sort_count += vs.t_count;
+      st.t_sort_allocate += vs.t_allocate;
+      st.t_sort_fill += vs.t_fill;
+      st.faces_in_image += vs.faces_in_image;
+      st.face_references += vs.references;
+      expected_list_ = vs.max_box_density;
+      report(progress, part(0.2));
+      t = Clock::now();
+      if (order_.size() != n_tiles_) order_ = DeviceBuffer<uint32_t>(q_, n_tiles_, "task order");
+      order_tasks(q_, sort_->counts(), n_tiles_, order_);
+      q_.finish("task_order");
+      st.t_task_order += ms_since(t);
+
+      // The batch's lists: lengths, then the sorted lists themselves.
+      t = Clock::now();
+      lists_.drop();
+      lists_.prepare();
+      ProgressFn cancel_only = nullptr;
+      if (progress) cancel_only = [&progress, &part](double) { return progress(part(0.5)); };
+      const TileRun run = tiles_.run(TilePass::CountLists, tile_inputs(), cancel_only);
+      st.tiles_rerendered += run.tiles_rerendered;
+      st.list_capacity = std::max<uint64_t>(st.list_capacity, run.capacity);
+      const std::vector<uint32_t> bt = tiles_.tile_stats(), bc = sort_->counts().download(q_, "tile face counts");
+      const std::vector<uint32_t> bw = tiles_.group_work();
+      uint64_t crossings = 0;
+      for (size_t i = 0; i < n_tiles_; ++i) {
+        counts[i] += bc[i];
+        tstats[2 * i] += bt[2 * i];
+        tstats[2 * i + 1] = std::max(tstats[2 * i + 1], bt[2 * i + 1]);
+        crossings += bt[2 * i];
+      }
+      work.resize(std::max(work.size(), bw.size()), 0);
+      for (size_t g = 0; g < bw.size(); ++g) work[g] += bw[g];
+      if (!lists_.allocate(crossings))
+        throw DeviceError("too little device memory for the intersection lists of batch " + std::to_string(bi + 1) +
+                          " of " + std::to_string(n_batches) + ": " +
+                          std::to_string(crossings * KeptLists<Real>::hit_bytes() / (1024 * 1024)) + " MiB, more than " +
+                          std::to_string(lists_.budget() / (1024 * 1024)) + " MiB on " + q_.info().name +
+                          " (a smaller image or fewer samples per pixel fit)");
+      tiles_.run(TilePass::StoreLists, tile_inputs(), cancel_only);
+      st.t_render += ms_since(t);
+      report(progress, part(0.8));
+      t = Clock::now();
+      merged_.add(lists_, batch_.runs, tile_inputs());
+      t_merge += ms_since(t);
+      report(progress, part(1.0));
+    }
+    if (count_kinds) {
+      base_.faces_total = kinds.existing();
+      faces_counted_ = true;
+      st.faces_total = base_.faces_total;
+    }
+    auto t = Clock::now();
+    merged_.composite(tile_inputs());
+    merged_.mark_kept();
+    result.image = image_.download(q_);
+    t_merge += ms_since(t);
+    st.faces_culled = st.faces_total - std::min(st.faces_total, st.faces_in_image);
+    st.batches = uint32_t(n_batches);
+    for (const Batch& b : batches_) st.batch_slots = std::max(st.batch_slots, b.slots);
+    st.t_merge = t_merge;
+    st.two_phase = st.lists_kept = true;
+    st.list_bytes = merged_.intersections() * KeptLists<Real>::hit_bytes();
+    st.budget_bytes = lists_.budget();
+    frame_stats(result, counts, tstats, work);
+    // Crossings add up over batches; a sample's list is non-empty when any batch's is.
+    const uint64_t nonempty = merged_.nonempty_samples();
+    st.depth_complexity = nonempty ? double(st.intersections) / double(nonempty) : 0;
+    st.t_total = ms_since(t_start);
+    report(progress, 1.0);
+    return result;
+  }
+
+  const double* scalar_of(size_t source) {
+    if (source < data_.blocks.size()) return data_.blocks[source].scalar.data();
+    const size_t g = source - data_.blocks.size();
+    if (geometry_scalar_.size() <= g) geometry_scalar_.resize(g + 1);
+    if (geometry_scalar_[g].size() != data_.geometry[g].x.size()) geometry_scalar_[g].assign(data_.geometry[g].x.size(), 0.0);
+    return geometry_scalar_[g].data();
+  }
+
   void require_view() const {
     if (!view_ok_) throw InputError("no view to render: the last set_view failed; set a view the device can render");
   }
@@ -413,7 +591,7 @@ class RendererImpl : public RendererBase {
 
   TileInputs tile_inputs() {
     TileInputs in;
-    in.faces = &grid_.faces.buffer();
+    in.faces = batched_ ? &batch_.faces.buffer() : &grid_.faces.buffer();
     in.nodes = &transform_.nodes().buffer();
     in.frame = fr_;
     in.t_center = t_center_;
@@ -435,10 +613,13 @@ class RendererImpl : public RendererBase {
 
   // SPEC 8 measures from the frame's per-tile and per-worker counters.
   void frame_stats(RenderResult& result) {
+    frame_stats(result, sort_->counts().download(q_, "tile face counts"), tiles_.tile_stats(), tiles_.group_work());
+  }
+  // From per tile its face count and (crossings, non-empty samples), per
+  // work-group its face references.
+  void frame_stats(RenderResult& result, const std::vector<uint32_t>& counts, const std::vector<uint32_t>& tstats,
+                   const std::vector<uint32_t>& work) {
     RenderStats& st = result.stats;
-    const std::vector<uint32_t> counts = sort_->counts().download(q_, "tile face counts");
-    const std::vector<uint32_t> tstats = tiles_.tile_stats();
-    const std::vector<uint32_t> work = tiles_.group_work();
     st.tiles = n_tiles_;
     uint64_t nonempty_samples = 0;
     for (size_t i = 0; i < n_tiles_; ++i) {
@@ -473,6 +654,8 @@ class RendererImpl : public RendererBase {
   std::vector<std::unique_ptr<FaceSource>> owned_sources_;
   std::vector<const FaceSource*> sources_;
   DeviceGrid grid_;
+  std::vector<BlockRange> blocks_;  // every source's global node and face range
+  std::vector<WallSpec> walls_;
   std::array<double, 6> box_{};
   ScalarExtent extent_;
   RenderStats base_;
@@ -506,6 +689,16 @@ class RendererImpl : public RendererBase {
   TileRenderer<Real> tiles_;
   KeptLists<Real> lists_;
   DeviceImage image_;
+
+  // Batches (batched_: the grid does not fit the device in core).
+  bool batched_ = false;
+  BatchLimits limits_;
+  uint64_t max_batch_slots_ = 0;
+  std::vector<Batch> batches_;  // of the view's visible blocks
+  BatchGrid batch_;             // the batch on the device
+  MergedLists<Real> merged_;
+  bool faces_counted_ = false;  // base_.faces_total holds the batches' faces
+  std::vector<std::vector<double>> geometry_scalar_;  // zeros: geometry has no scalar
 };
 
 }  // namespace

@@ -40,6 +40,11 @@ std::string RenderStats::to_json() const {
   j["tiles_rerendered"] = tiles_rerendered;
   j["bands"] = bands;
   if (bands > 1) j["band_rows"] = band_rows;
+  j["batches"] = batches;
+  if (batches > 1) {
+    j["batch_slots"] = batch_slots;
+    j["merge_ms"] = t_merge;
+  }
   j["skipped"] = skipped;
   j["warnings"] = warnings;
   if (two_phase)
@@ -71,6 +76,9 @@ std::string RenderStats::to_text() const {
   if (bands > 1)
     s << "image rendered in " << bands << " bands of " << band_rows
       << " rows (the whole image does not fit the device memory)\n";
+  if (batches > 1)
+    s << "grid rendered in " << batches << " batches of at most " << batch_slots
+      << " face slots, their lists merged in " << t_merge << " ms\n";
   for (auto& k : skipped) s << "skipped: " << k << "\n";
   if (two_phase)
     s << "two-phase: " << two_phase_note() << " (store pass " << t_two_phase_store << " ms, re-composite "

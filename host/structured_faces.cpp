@@ -1,5 +1,6 @@
 #include "host/structured_faces.h"
 
+#include <algorithm>
 #include <array>
 
 namespace gridlight {
@@ -24,27 +25,57 @@ NodeSpan StructuredSource::nodes() const {
 uint64_t StructuredSource::face_slots() const { return uint64_t(gl_block_face_slots(block_.ni, block_.nj, block_.nk)); }
 
 void StructuredSource::build_faces(ClQueue& q, DeviceBuffer<GlFace>& faces, const FacePlacement& at) const {
-  std::vector<unsigned char> live(size_t(block_.node_count()));
-  for (size_t n = 0; n < live.size(); ++n) live[n] = block_.live(int64_t(n)) ? 1 : 0;
+  build_part(q, faces, at, 0, layers());
+}
+
+std::pair<uint64_t, uint64_t> StructuredSource::part_nodes(uint32_t l0, uint32_t l1) const {
+  const uint64_t plane = uint64_t(block_.ni) * uint64_t(block_.nj);
+  return {plane * l0, plane * (uint64_t(l1) - l0 + 1)};  // node planes l0 .. l1
+}
+
+std::vector<SlotRun> StructuredSource::part_runs(uint32_t l0, uint32_t l1) const {
+  const StructuredBlock& b = block_;
+  std::vector<SlotRun> runs;
+  for (int family = GL_FAMILY_I; family <= GL_FAMILY_K; ++family)
+    runs.push_back({uint64_t(gl_slab_family_first(family, b.ni, b.nj, b.nk, int(l0))),
+                    uint64_t(gl_slab_family_slots(family, b.ni, b.nj, b.nk, int(l0), int(l1)))});
+  return runs;
+}
+
+void StructuredSource::build_part(ClQueue& q, DeviceBuffer<GlFace>& faces, const FacePlacement& at, uint32_t l0,
+                                  uint32_t l1) const {
+  // Live flags of the node planes the slab's faces' cells touch: l0 - 1 .. l1 + 1.
+  const uint64_t plane = uint64_t(block_.ni) * uint64_t(block_.nj);
+  const uint64_t p0 = l0 > 0 ? l0 - 1 : 0, p1 = std::min<uint64_t>(uint64_t(block_.nk) - 1, uint64_t(l1) + 1);
+  std::vector<unsigned char> live(size_t(plane * (p1 - p0 + 1)));
+  for (size_t n = 0; n < live.size(); ++n) live[n] = block_.live(int64_t(plane * p0 + n)) ? 1 : 0;
   DeviceBuffer<unsigned char> live_buf(q, live, "node live flags", CL_MEM_READ_ONLY);
   GlBlock b{};
   b.ni = block_.ni;
   b.nj = block_.nj;
   b.nk = block_.nk;
-  b.node_offset = at.node_first;
+  b.node_offset = gl_u32(at.node_first - uint64_t(plane * l0));  // mod 2^32: node (0,0,0) lies before the slab
   b.face_offset = at.face_first;
   b.block = at.block;
+  b.k0 = int(l0);
+  b.k1 = int(l1);
   cl::Kernel k = q.runtime().kernel("structured_faces", "structured_faces");
-  set_args(k, "structured_faces", b, live_buf, faces);
-  run_1d(q, k, size_t(face_slots()), 0, "structured_faces");
+  set_args(k, "structured_faces", b, live_buf, cl_ulong(plane * p0), faces);
+  run_1d(q, k, size_t(part_slots(l0, l1)), 0, "structured_faces");
   q.finish("structured_faces");  // live_buf goes out of scope
+}
+
+void StructuredSource::mark_wall(const WallSpec& ws, const std::string& key, uint32_t wall_index, GlFace* faces) const {
+  mark_wall_part(ws, key, wall_index, faces, 0, layers());
 }
 
 // SPEC 3: the external faces of the named surface whose nodes all lie inside
 // the optional index ranges. The surface is one plane of the family of faces
-// normal to its axis.
-void StructuredSource::mark_wall(const WallSpec& ws, const std::string&, uint32_t wall_index, GlFace* faces) const {
+// normal to its axis. `faces` holds the part's runs one after another.
+void StructuredSource::mark_wall_part(const WallSpec& ws, const std::string&, uint32_t wall_index, GlFace* faces,
+                                      uint32_t l0, uint32_t l1) const {
   const StructuredBlock& b = block_;
+  const std::vector<SlotRun> runs = part_runs(l0, l1);
   const int dims[3] = {b.ni, b.nj, b.nk};
   const int a = ws.surface[0] - 'i';
   int e[3];
@@ -64,7 +95,13 @@ void StructuredSource::mark_wall(const WallSpec& ws, const std::string&, uint32_
       int far[3] = {idx[0], idx[1], idx[2]};
       far[p] += 1;
       far[q] += 1;
-      GlFace& f = faces[size_t(gl_face_slot(a, idx[0], idx[1], idx[2], b.ni, b.nj, b.nk))];
+      // The face's place in the part, if it is there: its family's run.
+      const uint64_t slot = uint64_t(gl_face_slot(a, idx[0], idx[1], idx[2], b.ni, b.nj, b.nk));
+      uint64_t at = 0;
+      for (int r = 0; r < a; ++r) at += runs[size_t(r)].count;
+      const SlotRun& run = runs[size_t(a)];
+      if (slot < run.first || slot >= run.first + run.count) continue;
+      GlFace& f = faces[size_t(at + slot - run.first)];
       // A face is a wall when all its nodes lie inside the ranges: its
       // lowest and highest corners bound them.
       if (in_range(idx) && in_range(far) && GL_KIND(f.kind) == GL_FACE_EXTERNAL) f.kind = GL_WALL_KIND(wall_index);

@@ -19,6 +19,15 @@ class StructuredSource : public FaceSource {
   uint64_t face_slots() const override;
   void build_faces(ClQueue& q, DeviceBuffer<GlFace>& faces, const FacePlacement& at) const override;
   void mark_wall(const WallSpec& wall, const std::string& key, uint32_t wall_index, GlFace* faces) const override;
+  void check_wall(const WallSpec&, const std::string&) const override {}
+  // Parts are slabs of cell layers along k (kernels/shared/structured.h).
+  uint32_t layers() const override { return uint32_t(block_.nk - 1); }
+  std::pair<uint64_t, uint64_t> part_nodes(uint32_t l0, uint32_t l1) const override;
+  std::vector<SlotRun> part_runs(uint32_t l0, uint32_t l1) const override;
+  void build_part(ClQueue& q, DeviceBuffer<GlFace>& faces, const FacePlacement& at, uint32_t l0,
+                  uint32_t l1) const override;
+  void mark_wall_part(const WallSpec& wall, const std::string& key, uint32_t wall_index, GlFace* faces, uint32_t l0,
+                      uint32_t l1) const override;
 
  private:
   const StructuredBlock& block_;

@@ -5,21 +5,28 @@ namespace gridlight {
 template <class Real>
 void NodeTransform<Real>::upload(const std::vector<const FaceSource*>& sources,
                                  const std::vector<std::vector<double>>& scalar, const double centre[3]) {
-  std::vector<Real> in;
-  size_t total = 0;
-  for (const FaceSource* s : sources) total += s->nodes().count;
-  in.reserve(4 * total);
-  for (size_t b = 0; b < sources.size(); ++b) {
-    const NodeSpan n = sources[b]->nodes();
-    for (size_t i = 0; i < n.count; ++i) {
-      in.push_back(Real(n.x[i] - centre[0]));
-      in.push_back(Real(n.y[i] - centre[1]));
-      in.push_back(Real(n.z[i] - centre[2]));
-      in.push_back(Real(scalar[b][i]));
+  std::vector<NodePart> parts;
+  for (size_t b = 0; b < sources.size(); ++b) parts.push_back({sources[b], scalar[b].data(), 0, sources[b]->nodes().count});
+  upload_parts(parts, centre);
+}
+
+template <class Real>
+void NodeTransform<Real>::upload_parts(const std::vector<NodePart>& parts, const double centre[3]) {
+  uint64_t total = 0;
+  for (const NodePart& p : parts) total += p.count;
+  std::vector<Real> in(4 * size_t(total));
+  size_t at = 0;
+  for (const NodePart& p : parts) {
+    const NodeSpan n = p.source->nodes();
+    for (size_t i = size_t(p.first); i < size_t(p.first + p.count); ++i, at += 4) {
+      in[at] = Real(n.x[i] - centre[0]);
+      in[at + 1] = Real(n.y[i] - centre[1]);
+      in[at + 2] = Real(n.z[i] - centre[2]);
+      in[at + 3] = Real(p.scalar[i]);
     }
   }
   in_ = DeviceBuffer<Real>(q_, in, "node positions", CL_MEM_READ_ONLY);
-  if (out_.size() != in.size()) out_ = DeviceBuffer<Real>(q_, in.size(), "transformed nodes");
+  if (out_.size() < in.size()) out_ = DeviceBuffer<Real>(q_, in.size(), "transformed nodes");
   count_ = uint32_t(total);
 }
 

@@ -11,6 +11,14 @@
 
 namespace gridlight {
 
+// Nodes [first, first + count) of a block (block-local), with its scalar
+// (one value per node of the block).
+struct NodePart {
+  const FaceSource* source = nullptr;
+  const double* scalar = nullptr;
+  uint64_t first = 0, count = 0;
+};
+
 template <class Real>
 class NodeTransform {
  public:
@@ -19,6 +27,9 @@ class NodeTransform {
   // scalar[b] holds one value per node of block b.
   void upload(const std::vector<const FaceSource*>& sources, const std::vector<std::vector<double>>& scalar,
               const double centre[3]);
+  // The same for parts of blocks, one after another (a batch); the output
+  // buffer only grows, so batches after the largest allocate nothing.
+  void upload_parts(const std::vector<NodePart>& parts, const double centre[3]);
   // -DGL_PERSPECTIVE and/or -DGL_DOUBLE.
   void set_geometry(const std::string& geometry_options);
   void run(const GlViewOf<Real>& view);

@@ -52,10 +52,11 @@ bool KeptLists<Real>::allocate(uint64_t intersections) {
 template <class Real>
 void KeptLists<Real>::composite(const TileInputs& in) {
   if (!composite_()) composite_ = q_.runtime().kernel("composite", "composite_lists", options_);
+  if (no_shade_.size() == 0) no_shade_ = DeviceBuffer<Real>(q_, 1, "unused shade");
   const char* kn = "composite_lists";
   set_args(composite_, kn, store_.buffer(), offsets_, counts_, in.frame, Real(in.t_center), Real(in.pix_per_unit),
            *in.faces, *in.nodes, in.tf->color(), in.tf->opacity(), *in.wall_colors, in.image->rgba, in.image->z,
-           in.image->n, in.tf->knots(), in.tf->knot_grid());
+           in.image->n, in.tf->knots(), in.tf->knot_grid(), no_shade_);
   run_1d(q_, composite_, size_t(in.image->width) * size_t(in.image->height), 64, kn);
   q_.finish(kn);
 }

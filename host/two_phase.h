@@ -46,6 +46,7 @@ class KeptLists {
   bool kept_ = false;
   DeviceBuffer<uint32_t> counts_, offsets_;
   DeviceBuffer<uint8_t> store_;
+  DeviceBuffer<Real> no_shade_;  // composite.cl's shade argument, unread without GL_KNOWN_SHADE
 };
 
 }  // namespace gridlight

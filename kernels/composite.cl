@@ -4,7 +4,9 @@
    model or the termination changed. One work-item per pixel; it calls the
    same composite_sample as the tile renderer, so a re-composited image is
    bit-identical to a full render with the same transfer function.
-   Build options: GL_SPP_SIDE, GL_PERSPECTIVE, GL_DOUBLE. */
+   GL_KNOWN_SHADE: the lists were merged from batches (merge_lists.cl) and
+   `shade` holds each sample's first wall's shade; faces and nodes are unused.
+   Build options: GL_SPP_SIDE, GL_PERSPECTIVE, GL_DOUBLE, GL_KNOWN_SHADE. */
 #include "shared/frame.h"
 #include "shared/hit.h"
 #include "shared/real.h"
@@ -18,11 +20,12 @@ __kernel void composite_lists(__global const Hit* store, __global const uint* of
                               __global const GlFace* faces, __global const real* nodes,
                               __constant const float* tf_color, __constant const float* tf_opacity,
                               __constant const float* wall_colors, __global float* rgba, __global float* zbuf,
-                              __global float* nbuf, __global const float* knots, __global const int* knot_grid) {
+                              __global float* nbuf, __global const float* knots, __global const int* knot_grid,
+                              __global const real* shade) {
   const size_t pix = get_global_id(0);
   if (pix >= (size_t)fr.width * fr.height) return;
   const int pi = (int)(pix % (size_t)fr.width), pj = (int)(pix / (size_t)fr.width);
-  const CompositeArgs args = composite_args(fr, t_center, pix_per_unit, faces, nodes, tf_color, tf_opacity,
+  CompositeArgs args = composite_args(fr, t_center, pix_per_unit, faces, nodes, tf_color, tf_opacity,
                                             wall_colors, knots, knot_grid);
   real acc[4] = {0, 0, 0, 0};
   real zmin = INFINITY, ncross = 0;
@@ -30,6 +33,9 @@ __kernel void composite_lists(__global const Hit* store, __global const uint* of
     const size_t gs = gl_sample_index(pi, pj, sm, GL_SPP_SIDE, fr);
     const real X = gl_sample_x(pi * GL_SPP_SIDE + sm % GL_SPP_SIDE, GL_SPP_SIDE);
     const real Yup = gl_sample_y(pj * GL_SPP_SIDE + sm / GL_SPP_SIDE, GL_SPP_SIDE, fr);
+#ifdef GL_KNOWN_SHADE
+    args.known_shade = shade[gs];
+#endif
     pixel_add(acc, &zmin, &ncross, composite_sample(store + offsets[gs], (int)counts[gs], &args, X, Yup));
   }
   pixel_write(rgba, zbuf, nbuf, pix, acc, zmin, ncross, t_center, SPP);

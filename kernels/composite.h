@@ -369,6 +369,7 @@ typedef struct {
   __constant const float* wall_colors;
   __global const float* knots;
   __global const int* knot_grid;
+  real known_shade; /* GL_KNOWN_SHADE: the sample's first wall's shade (merge_lists.cl) */
 } CompositeArgs;
 
 GL_INLINE CompositeArgs composite_args(const GlFrame fr, const real t_center, const real pix_per_unit,
@@ -387,6 +388,7 @@ GL_INLINE CompositeArgs composite_args(const GlFrame fr, const real t_center, co
   a.wall_colors = wall_colors;
   a.knots = knots;
   a.knot_grid = knot_grid;
+  a.known_shade = 0;
   return a;
 }
 
@@ -400,6 +402,11 @@ typedef struct {
 /* Shading of wall crossing h seen from sample (X, Yup): 0.2 + 0.8 |n . d|
    with the triangle's unit normal n (SPEC 6). */
 GL_INLINE real wall_shade(const Hit h, const CompositeArgs* a, const real X, const real Yup) {
+#ifdef GL_KNOWN_SHADE
+  /* Merged lists of a render in batches: the faces are no longer on the
+     device, and the merge kept the shade of the one wall that ends the ray. */
+  return a->known_shade;
+#endif
   const GlFace f = a->faces[GL_KEY_FACE(h.key)];
   const int second = GL_KEY_TRIANGLE(h.key);
   const uint i0 = f.v[0], i1 = f.v[second ? 2 : 1], i2 = f.v[second ? 3 : 2];

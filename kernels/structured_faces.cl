@@ -6,24 +6,31 @@
 
 #pragma OPENCL FP_CONTRACT OFF
 
-GL_SHARED int cell_live(__global const uchar* live, int ni, int nj, int nk, int ci, int cj, int ck) {
+/* live[n - live_first]: the flag of block-local node n. */
+GL_SHARED int cell_live(__global const uchar* live, const long live_first, int ni, int nj, int nk, int ci, int cj,
+                        int ck) {
   if (ci < 0 || cj < 0 || ck < 0 || ci >= ni - 1 || cj >= nj - 1 || ck >= nk - 1) return 0;
-  const int n0 = ci + ni * (cj + nj * ck);
+  const long n0 = (long)ci + (long)ni * ((long)cj + (long)nj * ck) - live_first;
   const int di = 1, dj = ni, dk = ni * nj;
   return live[n0] & live[n0 + di] & live[n0 + dj] & live[n0 + di + dj] & live[n0 + dk] &
          live[n0 + di + dk] & live[n0 + dj + dk] & live[n0 + di + dj + dk];
 }
 
-/* live: one flag per node of this block, in its local order. */
-__kernel void structured_faces(const GlBlock b, __global const uchar* live, __global GlFace* faces) {
+/* One work-item per face slot of the block or slab b (its i-, j- and k-face
+   runs, structured.h). live: one flag per node of the block from block-local
+   node live_first on (a slab's: the planes k0 - 1 .. k1 + 1 that exist). */
+__kernel void structured_faces(const GlBlock b, __global const uchar* live, const ulong live_first,
+                               __global GlFace* faces) {
   const int ni = b.ni, nj = b.nj, nk = b.nk;
   const long f = get_global_id(0);
-  if (f >= gl_block_face_slots(ni, nj, nk)) return;
+  const long ni_slots = gl_slab_family_slots(GL_FAMILY_I, ni, nj, nk, b.k0, b.k1);
+  const long nj_slots = gl_slab_family_slots(GL_FAMILY_J, ni, nj, nk, b.k0, b.k1);
+  if (f >= gl_slab_slots(ni, nj, nk, b.k0, b.k1)) return;
 
-  const int family = f < gl_family_first(GL_FAMILY_J, ni, nj, nk)   ? GL_FAMILY_I
-                     : f < gl_family_first(GL_FAMILY_K, ni, nj, nk) ? GL_FAMILY_J
-                                                                   : GL_FAMILY_K;
-  const long local_index = f - gl_family_first(family, ni, nj, nk);
+  const int family = f < ni_slots ? GL_FAMILY_I : f < ni_slots + nj_slots ? GL_FAMILY_J : GL_FAMILY_K;
+  const long run_first = family == GL_FAMILY_I ? 0 : family == GL_FAMILY_J ? ni_slots : ni_slots + nj_slots;
+  const long local_index = gl_slab_family_first(family, ni, nj, nk, b.k0) - gl_family_first(family, ni, nj, nk) +
+                           (f - run_first);
   const long ei = gl_family_extent(family, 0, ni, nj, nk), ej = gl_family_extent(family, 1, ni, nj, nk);
   const int i = (int)(local_index % ei);
   const int j = (int)((local_index / ei) % ej);
@@ -35,15 +42,15 @@ __kernel void structured_faces(const GlBlock b, __global const uchar* live, __gl
   const int si = 1, sj = ni, sk = ni * nj;
   if (family == GL_FAMILY_I) {
     du0 = sj; du1 = sk;
-    lo_live = cell_live(live, ni, nj, nk, i - 1, j, k);
+    lo_live = cell_live(live, (long)live_first, ni, nj, nk, i - 1, j, k);
   } else if (family == GL_FAMILY_J) {
     du0 = si; du1 = sk;
-    lo_live = cell_live(live, ni, nj, nk, i, j - 1, k);
+    lo_live = cell_live(live, (long)live_first, ni, nj, nk, i, j - 1, k);
   } else {
     du0 = si; du1 = sj;
-    lo_live = cell_live(live, ni, nj, nk, i, j, k - 1);
+    lo_live = cell_live(live, (long)live_first, ni, nj, nk, i, j, k - 1);
   }
-  hi_live = cell_live(live, ni, nj, nk, i, j, k);
+  hi_live = cell_live(live, (long)live_first, ni, nj, nk, i, j, k);
   const gl_u32 n0 = b.node_offset + (gl_u32)(i + ni * (j + nj * k));
   GlFace out;
   /* Cyclic order around the quad; its lowest node (n0) comes first. */

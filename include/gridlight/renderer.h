@@ -28,6 +28,9 @@ namespace gridlight {
 struct RenderOptions {
   uint32_t workers = 0;      // persistent work-groups that take tiles; 0: per the device
   int exact_quadrature = 4;  // exact model: Gauss-Legendre points per sub-interval (2, 4 or 8)
+  // Face slots a batch may hold: > 0 renders the grid in batches of at most
+  // that many (tests); 0: in batches only when it does not fit the device.
+  uint64_t batch_slots = 0;
 };
 
 // Called with the fraction done, in [0, 1]; returning false cancels the frame

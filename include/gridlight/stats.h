@@ -27,6 +27,12 @@ struct RenderStats {
   // The image in horizontal bands of band_rows rows (whole tile rows) when
   // it does not fit the device memory at once; 1: the whole image.
   uint32_t bands = 1, band_rows = 0;
+  // The grid in batches of blocks or slabs of blocks, their lists merged per
+  // sample, when its faces, nodes and buckets do not fit the device memory at
+  // once; 1: in core. batch_slots: face slots of the largest batch.
+  uint32_t batches = 1;
+  uint64_t batch_slots = 0;
+  double t_merge = 0;  // ms: merging the batches' lists and compositing them
   std::vector<std::string> skipped;   // what the scene did not need
   std::vector<std::string> warnings;  // one line each
   std::string device;

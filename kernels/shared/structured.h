@@ -44,4 +44,31 @@ GL_SHARED gl_i64 gl_face_slot(const int family, const int i, const int j, const 
   return gl_family_first(family, ni, nj, nk) + (gl_i64)i + ei * ((gl_i64)j + ej * (gl_i64)k);
 }
 
+/* A slab of a block for rendering in batches: its cell layers k0 <= k < k1
+   (the whole block: 0 .. nk - 1). Of each family it holds the faces whose
+   lowest node has k in [k0, gl_slab_kend), one run of that family's slots;
+   the k-faces of plane nk - 1 go with the last slab. Slabs that tile a block
+   hold each of its faces once, and their cut planes' faces keep the kinds
+   they have in the whole block. */
+GL_SHARED int gl_slab_kend(const int family, const int k1, const int nk) {
+  return family == GL_FAMILY_K && k1 == nk - 1 ? nk : k1;
+}
+
+/* Slots of family `family` in the slab, and the block-local slot of its first. */
+GL_SHARED gl_i64 gl_slab_family_slots(const int family, const int ni, const int nj, const int nk, const int k0,
+                                      const int k1) {
+  return gl_family_extent(family, 0, ni, nj, nk) * gl_family_extent(family, 1, ni, nj, nk) *
+         (gl_i64)(gl_slab_kend(family, k1, nk) - k0);
+}
+GL_SHARED gl_i64 gl_slab_family_first(const int family, const int ni, const int nj, const int nk, const int k0) {
+  return gl_family_first(family, ni, nj, nk) +
+         gl_family_extent(family, 0, ni, nj, nk) * gl_family_extent(family, 1, ni, nj, nk) * (gl_i64)k0;
+}
+
+/* All slots of the slab: its i-, j- and k-face runs, one after another. */
+GL_SHARED gl_i64 gl_slab_slots(const int ni, const int nj, const int nk, const int k0, const int k1) {
+  return gl_slab_family_slots(GL_FAMILY_I, ni, nj, nk, k0, k1) + gl_slab_family_slots(GL_FAMILY_J, ni, nj, nk, k0, k1) +
+         gl_slab_family_slots(GL_FAMILY_K, ni, nj, nk, k0, k1);
+}
+
 #endif

@@ -55,13 +55,14 @@ typedef struct {
   gl_i32 kind;  /* kind word: GL_FACE_* and the wall index */
 } GlFace;
 
-/* A structured block as the face-setup kernel sees it. */
+/* A structured block, or a slab of its cell layers k0 <= k < k1
+   (structured.h), as the face-setup kernel sees it. */
 typedef struct {
   gl_i32 ni, nj, nk;
-  gl_u32 node_offset; /* global index of the block's node (0,0,0) */
-  gl_u32 face_offset; /* global index of the block's first face slot */
+  gl_u32 node_offset; /* index its node (0,0,0) gets (mod 2^32: a slab's may lie before the list) */
+  gl_u32 face_offset; /* index its first face slot gets (a slab: its first) */
   gl_u32 block;       /* global block number */
-  gl_u32 pad0, pad1;
+  gl_i32 k0, k1;      /* the cell layers (the whole block: 0, nk - 1) */
 } GlBlock;
 
 #endif

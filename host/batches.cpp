@@ -1,0 +1,104 @@
+#include "host/batches.h"
+
+#include <string>
+
+namespace gridlight {
+
+namespace {
+
+bool fits(const BatchLimits& lim, uint64_t slots, uint64_t nodes) {
+  if (lim.max_slots && slots > lim.max_slots) return false;
+  if (lim.max_nodes && nodes > lim.max_nodes) return false;
+  if (lim.max_bytes && lim.bytes_per_slot * slots + lim.bytes_per_node * nodes > lim.max_bytes) return false;
+  return true;
+}
+
+}  // namespace
+
+std::vector<Batch> plan_batches(const std::vector<const FaceSource*>& sources, const std::vector<size_t>& visible,
+                                const BatchLimits& limits) {
+  std::vector<Batch> out;
+  Batch cur;
+  auto close = [&]() {
+    if (!cur.parts.empty()) out.push_back(cur);
+    cur = Batch{};
+  };
+  for (size_t s : visible) {
+    const FaceSource& src = *sources[s];
+    const uint32_t layers = src.layers();
+    uint32_t l = 0;
+    while (l < layers) {
+      // The most layers from l on that fit what the batch has left (parts grow with layers).
+      auto fits_left = [&](uint32_t l1) {
+        return fits(limits, cur.slots + src.part_slots(l, l1), cur.nodes + src.part_nodes(l, l1).second);
+      };
+      uint32_t lo = l, hi = layers;  // the answer in (lo, hi], or lo when none
+      while (lo < hi) {
+        const uint32_t mid = lo + (hi - lo + 1) / 2;
+        if (fits_left(mid)) lo = mid;
+        else hi = mid - 1;
+      }
+      if (lo == l) {
+        if (!cur.parts.empty()) {
+          close();
+          continue;
+        }
+        throw DeviceError("too little device memory to render block " + std::to_string(s) + " (" + src.kind() +
+                          ") in batches: one " + (layers > 1 ? "layer of its cells" : "block") + " has " +
+                          std::to_string(src.part_slots(l, l + 1)) + " face slots and " +
+                          std::to_string(src.part_nodes(l, l + 1).second) + " nodes, more than a batch holds");
+      }
+      BatchPart p;
+      p.source = s;
+      p.l0 = l;
+      p.l1 = lo;
+      const auto nodes = src.part_nodes(l, lo);
+      p.node_first = nodes.first;
+      p.node_count = nodes.second;
+      p.slots = src.part_slots(l, lo);
+      p.batch_node_first = uint32_t(cur.nodes);
+      p.batch_face_first = uint32_t(cur.slots);
+      cur.nodes += p.node_count;
+      cur.slots += p.slots;
+      cur.parts.push_back(p);
+      l = lo;
+      if (l < layers) close();  // the rest of the block starts the next batch
+    }
+  }
+  close();
+  return out;
+}
+
+void build_batch(ClQueue& q, const std::vector<const FaceSource*>& sources, const std::vector<BlockRange>& blocks,
+                 const std::vector<WallSpec>& walls, const Batch& batch, bool count_kinds, BatchGrid* out) {
+  if (out->faces.size() < batch.slots) out->faces = DeviceBuffer<GlFace>(q, size_t(batch.slots), "batch face list");
+  out->ranges.clear();
+  out->runs.clear();
+  bool has_walls = false;
+  for (const BatchPart& p : batch.parts) {
+    const FaceSource& src = *sources[p.source];
+    src.build_part(q, out->faces, {p.batch_node_first, p.batch_face_first, uint32_t(p.source)}, p.l0, p.l1);
+    out->ranges.push_back({p.batch_node_first, uint32_t(p.node_count), p.batch_face_first, uint32_t(p.slots)});
+    uint64_t at = p.batch_face_first;
+    for (const SlotRun& r : src.part_runs(p.l0, p.l1)) {
+      if (r.count) out->runs.push_back({{uint32_t(at), uint32_t(blocks[p.source].face_first + r.first)}});
+      at += r.count;
+    }
+    for (const WallSpec& w : walls) has_walls = has_walls || size_t(w.block) == p.source;
+  }
+  q.finish("batch set-up");
+  if (!has_walls && !count_kinds) return;
+  std::vector<GlFace> faces = out->faces.download(q, "batch face list");
+  faces.resize(size_t(batch.slots));
+  if (has_walls) {
+    for (const BatchPart& p : batch.parts)
+      for (size_t w = 0; w < walls.size(); ++w)
+        if (size_t(walls[w].block) == p.source)
+          sources[p.source]->mark_wall_part(walls[w], "walls." + std::to_string(w), uint32_t(w),
+                                            faces.data() + p.batch_face_first, p.l0, p.l1);
+    out->faces.upload(q, faces, "batch face list");
+  }
+  if (count_kinds) out->counts = count_faces(faces.data(), faces.size());
+}
+
+}  // namespace gridlight

@@ -1,0 +1,112 @@
+#include "host/merge_lists.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "host/scan.h"
+#include "host/shared_types.h"
+
+namespace gridlight {
+
+template <class Real>
+void MergedLists<Real>::set_view(size_t samples, int spp_side, const std::string& geometry) {
+  kept_ = false;
+  const std::string options = "-DGL_SPP_SIDE=" + std::to_string(spp_side) + geometry;
+  if (options != options_) {
+    merge_ = composite_ = cl::Kernel();
+    options_ = options;
+  }
+  if (samples != samples_) {
+    counts_ = offsets_ = next_counts_ = next_offsets_ = DeviceBuffer<uint32_t>();
+    shade_ = next_shade_ = DeviceBuffer<Real>();
+    samples_ = samples;
+  }
+  store_ = next_store_ = DeviceBuffer<uint8_t>();
+  empty_ = true;
+  total_ = 0;
+}
+
+template <class Real>
+void MergedLists<Real>::clear() {
+  kept_ = false;
+  empty_ = true;
+  total_ = 0;
+  store_ = next_store_ = DeviceBuffer<uint8_t>();
+  if (counts_.size() != samples_) {
+    counts_ = DeviceBuffer<uint32_t>(q_, samples_, "merged list lengths");
+    offsets_ = DeviceBuffer<uint32_t>(q_, samples_, "merged list offsets");
+    next_counts_ = DeviceBuffer<uint32_t>(q_, samples_, "merged list lengths");
+    next_offsets_ = DeviceBuffer<uint32_t>(q_, samples_, "merged list offsets");
+    shade_ = DeviceBuffer<Real>(q_, samples_, "merged lists' wall shades");
+    next_shade_ = DeviceBuffer<Real>(q_, samples_, "merged lists' wall shades");
+  }
+  counts_.fill(q_, 0, "merged list lengths");
+  offsets_.fill(q_, 0, "merged list offsets");
+  store_ = DeviceBuffer<uint8_t>(q_, KeptLists<Real>::hit_bytes(), "merged intersection lists");
+}
+
+template <class Real>
+void MergedLists<Real>::add(KeptLists<Real>& batch, const std::vector<cl_uint2>& runs, const TileInputs& in) {
+  if (!add_counts_()) add_counts_ = q_.runtime().kernel("merge_lists", "add_counts", options_);
+  if (!merge_()) merge_ = q_.runtime().kernel("merge_lists", "merge_batch", options_);
+  set_args(add_counts_, "add_counts", counts_, batch.sample_counts(), next_counts_, cl_ulong(samples_));
+  run_1d(q_, add_counts_, samples_, 64, "add_counts");
+  exclusive_scan(q_, next_counts_, next_offsets_, samples_);
+  // The merged total: the last sample's offset and length.
+  uint32_t last[2] = {0, 0};
+  q_.runtime().count_enqueue("clEnqueueReadBuffer", "merged list lengths");
+  cl_check(q_.queue().enqueueReadBuffer(next_offsets_.buffer(), CL_TRUE, (samples_ - 1) * sizeof(uint32_t),
+                                        sizeof(uint32_t), &last[0]),
+           "clEnqueueReadBuffer", "merged list offsets");
+  q_.runtime().count_enqueue("clEnqueueReadBuffer", "merged list lengths");
+  cl_check(q_.queue().enqueueReadBuffer(next_counts_.buffer(), CL_TRUE, (samples_ - 1) * sizeof(uint32_t),
+                                        sizeof(uint32_t), &last[1]),
+           "clEnqueueReadBuffer", "merged list lengths");
+  const uint64_t total = uint64_t(last[0]) + last[1];
+  const uint64_t bytes = total * KeptLists<Real>::hit_bytes();
+  const uint64_t budget = std::min<uint64_t>(q_.info().max_alloc, q_.info().global_mem / 2);
+  if (total < total_ || total > 0xffffffffull || bytes > budget)
+    throw DeviceError("too little device memory for the intersection lists of a render in batches: " +
+                      std::to_string(bytes / (1024 * 1024)) + " MiB after " + std::to_string(total_) +
+                      " crossings, more than the " + std::to_string(budget / (1024 * 1024)) +
+                      " MiB they may take on " + q_.info().name + " (a smaller image or fewer samples per pixel fit)");
+  next_store_ = DeviceBuffer<uint8_t>(q_, size_t(std::max<uint64_t>(bytes, 1)), "merged intersection lists");
+  std::vector<cl_uint2> r = runs;
+  if (r.empty()) r.push_back({{0, 0}});
+  DeviceBuffer<cl_uint2> runs_buf(q_, r, "batch face runs", CL_MEM_READ_ONLY);
+  set_args(merge_, "merge_batch", store_, offsets_, counts_, shade_, batch.store(), batch.sample_offsets(),
+           batch.sample_counts(), runs_buf, cl_int(r.size()), in.frame, Real(in.t_center), Real(in.pix_per_unit),
+           *in.faces, *in.nodes, next_store_, next_offsets_, next_shade_);
+  run_1d(q_, merge_, size_t(in.frame.width) * size_t(in.frame.height), 64, "merge_batch");
+  q_.finish("merge_batch");
+  std::swap(counts_, next_counts_);
+  std::swap(offsets_, next_offsets_);
+  std::swap(store_, next_store_);
+  std::swap(shade_, next_shade_);
+  next_store_ = DeviceBuffer<uint8_t>();
+  total_ = total;
+  empty_ = false;
+}
+
+template <class Real>
+uint64_t MergedLists<Real>::nonempty_samples() const {
+  if (empty_) return 0;
+  const std::vector<uint32_t> c = counts_.download(q_, "merged list lengths");
+  return uint64_t(std::count_if(c.begin(), c.end(), [](uint32_t n) { return n > 0; }));
+}
+
+template <class Real>
+void MergedLists<Real>::composite(const TileInputs& in) {
+  if (!composite_()) composite_ = q_.runtime().kernel("composite", "composite_lists", options_ + " -DGL_KNOWN_SHADE");
+  const char* kn = "composite_lists";
+  set_args(composite_, kn, store_.buffer(), offsets_, counts_, in.frame, Real(in.t_center), Real(in.pix_per_unit),
+           *in.faces, *in.nodes, in.tf->color(), in.tf->opacity(), *in.wall_colors, in.image->rgba, in.image->z,
+           in.image->n, in.tf->knots(), in.tf->knot_grid(), shade_);
+  run_1d(q_, composite_, size_t(in.image->width) * size_t(in.image->height), 64, kn);
+  q_.finish(kn);
+}
+
+template class MergedLists<float>;
+template class MergedLists<double>;
+
+}  // namespace gridlight
