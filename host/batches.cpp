@@ -1,5 +1,7 @@
 #include "host/batches.h"
 
+#include <iomanip>
+#include <sstream>
 #include <string>
 
 namespace gridlight {
@@ -43,10 +45,16 @@ std::vector<Batch> plan_batches(const std::vector<const FaceSource*>& sources, c
           close();
           continue;
         }
-        throw DeviceError("too little device memory to render block " + std::to_string(s) + " (" + src.kind() +
-                          ") in batches: one " + (layers > 1 ? "layer of its cells" : "block") + " has " +
-                          std::to_string(src.part_slots(l, l + 1)) + " face slots and " +
-                          std::to_string(src.part_nodes(l, l + 1).second) + " nodes, more than a batch holds");
+        const uint64_t slots = src.part_slots(l, l + 1), nodes = src.part_nodes(l, l + 1).second;
+        std::ostringstream m;
+        m << std::fixed << std::setprecision(2) << "too little device memory to render block " << s << " ("
+          << src.kind() << ") in batches: " << (layers > 1 ? "one layer of its cells" : "the block") << " has "
+          << slots << " face slots and " << nodes << " nodes ("
+          << double(limits.bytes_per_slot * slots + limits.bytes_per_node * nodes) / (1024 * 1024)
+          << " MiB), more than a batch holds";
+        if (limits.max_bytes) m << " (" << double(limits.max_bytes) / (1024 * 1024) << " MiB)";
+        if (!limits.device_note.empty()) m << "; " << limits.device_note;
+        throw DeviceError(m.str());
       }
       BatchPart p;
       p.source = s;

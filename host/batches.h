@@ -6,6 +6,7 @@
 // (faces, walls) with nodes and faces numbered in its own lists, in global
 // order; the runs map its faces back to global face indices.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "host/face_source.h"
@@ -32,6 +33,7 @@ struct BatchLimits {
   uint64_t max_slots = 0, max_nodes = 0;  // 0: no limit
   uint64_t max_bytes = 0;                 // of bytes_per_slot * slots + bytes_per_node * nodes; 0: no limit
   uint64_t bytes_per_slot = 0, bytes_per_node = 0;
+  std::string device_note;  // what the device allows, for the error below
 };
 
 // Batches of the `visible` sources, in order, each within `limits`; a

@@ -171,13 +171,19 @@ cl::Kernel ClRuntime::kernel(const std::string& program_name, const std::string&
   return k;
 }
 
+std::string ClRuntime::memory_note() const {
+  std::ostringstream m;
+  m << info_.name << " allows " << info_.max_alloc / (1024.0 * 1024.0) << " MiB per buffer ("
+    << info_.global_mem / (1024.0 * 1024.0) << " MiB in all)";
+  if (memory_cap_) m << ", capped by " << options_.memory_cap_source << "=" << memory_cap_ / (1024 * 1024);
+  return m.str();
+}
+
 void ClRuntime::check_alloc(uint64_t bytes, const std::string& what) const {
   if (bytes > info_.max_alloc || bytes > info_.global_mem) {
     std::ostringstream m;
-    m << "too little device memory for " << what << ": needs " << bytes / (1024.0 * 1024.0)
-      << " MiB in one buffer, " << info_.name << " allows " << info_.max_alloc / (1024.0 * 1024.0)
-      << " MiB per buffer (" << info_.global_mem / (1024.0 * 1024.0) << " MiB in all)";
-    if (memory_cap_) m << ", capped by " << options_.memory_cap_source << "=" << memory_cap_ / (1024 * 1024);
+    m << "too little device memory for " << what << ": needs " << bytes / (1024.0 * 1024.0) << " MiB in one buffer, "
+      << memory_note();
     throw DeviceError(m.str());
   }
 }

@@ -43,6 +43,8 @@ class ClRuntime {
 
   // Throws DeviceError when a buffer of `bytes` cannot fit the device.
   void check_alloc(uint64_t bytes, const std::string& what) const;
+  // "<device> allows X MiB per buffer (Y MiB in all)[, capped by VAR=N]": for messages.
+  std::string memory_note() const;
 
   // Every enqueue (transfer or launch) calls this first: the test hook of
   // DeviceOptions::fail_enqueue_at fails the Nth one. set_fail_enqueue_at

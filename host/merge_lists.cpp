@@ -1,6 +1,8 @@
 #include "host/merge_lists.h"
 
 #include <algorithm>
+#include <iomanip>
+#include <sstream>
 #include <utility>
 
 #include "host/scan.h"
@@ -66,10 +68,14 @@ void MergedLists<Real>::add(KeptLists<Real>& batch, const std::vector<cl_uint2>&
   const uint64_t bytes = total * KeptLists<Real>::hit_bytes();
   const uint64_t budget = std::min<uint64_t>(q_.info().max_alloc, q_.info().global_mem / 2);
   if (total < total_ || total > 0xffffffffull || bytes > budget)
-    throw DeviceError("too little device memory for the intersection lists of a render in batches: " +
-                      std::to_string(bytes / (1024 * 1024)) + " MiB after " + std::to_string(total_) +
-                      " crossings, more than the " + std::to_string(budget / (1024 * 1024)) +
-                      " MiB they may take on " + q_.info().name + " (a smaller image or fewer samples per pixel fit)");
+  {
+    std::ostringstream m;
+    m << std::fixed << std::setprecision(1) << "too little device memory for the intersection lists of a render in "
+      << "batches: " << total << " crossings so far take " << double(bytes) / (1024 * 1024) << " MiB, more than the "
+      << double(budget) / (1024 * 1024) << " MiB they may take on " << q_.info().name
+      << " (a smaller image or fewer samples per pixel fit)";
+    throw DeviceError(m.str());
+  }
   next_store_ = DeviceBuffer<uint8_t>(q_, size_t(std::max<uint64_t>(bytes, 1)), "merged intersection lists");
   std::vector<cl_uint2> r = runs;
   if (r.empty()) r.push_back({{0, 0}});

@@ -14,8 +14,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <memory>
+#include <sstream>
 
 #include "host/batches.h"
 #include "host/geometry_faces.h"
@@ -381,6 +383,7 @@ class RendererImpl : public RendererBase {
     limits_.max_bytes = info.global_mem / 4;
     limits_.bytes_per_slot = kBytesPerSlot;
     limits_.bytes_per_node = per_node;
+    limits_.device_note = q_.runtime().memory_note();
     // The view sort holds the largest batch any view can plan.
     max_batch_slots_ = std::min({limits_.max_slots, limits_.max_bytes / kBytesPerSlot, std::max<uint64_t>(slots, 1)});
   }
@@ -454,12 +457,15 @@ class RendererImpl : public RendererBase {
       }
       work.resize(std::max(work.size(), bw.size()), 0);
       for (size_t g = 0; g < bw.size(); ++g) work[g] += bw[g];
-      if (!lists_.allocate(crossings))
-        throw DeviceError("too little device memory for the intersection lists of batch " + std::to_string(bi + 1) +
-                          " of " + std::to_string(n_batches) + ": " +
-                          std::to_string(crossings * KeptLists<Real>::hit_bytes() / (1024 * 1024)) + " MiB, more than " +
-                          std::to_string(lists_.budget() / (1024 * 1024)) + " MiB on " + q_.info().name +
-                          " (a smaller image or fewer samples per pixel fit)");
+      if (!lists_.allocate(crossings)) {
+        std::ostringstream m;
+        m << std::fixed << std::setprecision(1) << "too little device memory for the intersection lists of batch "
+          << bi + 1 << " of " << n_batches << ": " << crossings << " crossings take "
+          << double(crossings * KeptLists<Real>::hit_bytes()) / (1024 * 1024) << " MiB, more than the "
+          << double(lists_.budget()) / (1024 * 1024) << " MiB they may take on " << q_.info().name
+          << " (a smaller image or fewer samples per pixel fit)";
+        throw DeviceError(m.str());
+      }
       tiles_.run(TilePass::StoreLists, tile_inputs(), cancel_only);
       st.t_render += ms_since(t);
       report(progress, part(0.8));

@@ -667,6 +667,35 @@ TEST(CliFaults, ACappedDeviceRendersInBandsTheSameFile) {
   EXPECT_EQ(nlohmann::json::parse(read_file(dir + "/whole.json"))["bands"], 1);
 }
 
+// Issue 12: GRIDLIGHT_DEVICE_MEMORY_MB too small for the whole grid: the
+// grid is rendered in batches (their lists merged per sample), the
+// statistics say so, and the EXR (Z and N included) is the uncapped one byte
+// for byte. Too small for the image and the grid both: a clear device error
+// (exit 3), no file.
+TEST(CliFaults, ACappedDeviceRendersAGridInBatchesTheSameFile) {
+  const std::string dir = temp_dir();
+  const std::vector<std::string> common = {"render", "demo", "--aux", "--set", "image.width=64", "--set",
+                                           "image.height=48", "-q"};
+  std::vector<std::string> whole = common, capped = common;
+  whole.insert(whole.end(), {"-o", dir + "/whole.exr", "--stats-json", dir + "/whole.json"});
+  capped.insert(capped.end(), {"-o", dir + "/capped.exr", "--stats-json", dir + "/capped.json"});
+  CliResult a = run_gridlight(whole);
+  CliResult b = run_gridlight(capped, {"GRIDLIGHT_DEVICE_MEMORY_MB=3"});
+  ASSERT_EQ(a.code, 0) << a.describe();
+  ASSERT_EQ(b.code, 0) << b.describe();
+  EXPECT_EQ(read_file(dir + "/whole.exr"), read_file(dir + "/capped.exr"));
+  const auto stats = nlohmann::json::parse(read_file(dir + "/capped.json"));
+  EXPECT_GT(stats["batches"].get<int>(), 1) << stats.dump();
+  EXPECT_EQ(stats["bands"].get<int>(), 1) << stats.dump();
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir + "/whole.json"))["batches"], 1);
+  CliResult c = run_gridlight({"render", "demo", "--set", "image.width=256", "--set", "image.height=192", "-q", "-o",
+                               dir + "/big.exr"},
+                              {"GRIDLIGHT_DEVICE_MEMORY_MB=2"});
+  EXPECT_EQ(c.code, 3) << c.describe();
+  EXPECT_TRUE(contains(c.err, "batches")) << c.describe();
+  EXPECT_FALSE(fs::exists(dir + "/big.exr"));
+}
+
 // Issue 11: an output folder that cannot be written, and a full disk.
 TEST(CliFaults, UnwritableOutputAndAFullDiskAreClearErrorsWithNothingPartial) {
   const std::string dir = temp_dir();

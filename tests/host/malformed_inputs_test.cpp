@@ -178,7 +178,7 @@ std::vector<Row> rows() {
       {"an OpenCL enqueue failing mid-frame (test hook)",
        [&](const std::string& d) { return render(d, {"demo"}); },
        {"GRIDLIGHT_TEST_FAIL_ENQUEUE=25"}},
-      {"too little device memory even for the faces",
+      {"too little device memory even for one layer of cells (rendered in batches)",
        [&](const std::string& d) { return render(d, {"demo"}); },
        {"GRIDLIGHT_DEVICE_MEMORY_MB=1"}},
   };
