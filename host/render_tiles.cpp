@@ -81,7 +81,7 @@ void TileRenderer<Real>::configure(int tile, int q, const std::string& geometry,
                        " KiB of local memory; " + info.name + " has " + std::to_string(info.local_mem / 1024) +
                        " KiB: use a smaller render.tile");
     kernels_[0] = k;
-    kernels_[1] = kernels_[2] = cl::Kernel();
+    kernels_[1] = kernels_[2] = kernels_[3] = cl::Kernel();
     options_ = options;
     tile_ = tile;
     spp_side_ = q;

@@ -30,6 +30,7 @@ enum class TilePass {
   Composite = 0,   // sort and composite every sample
   CountLists = 1,  // ... and write each sample's list length
   StoreLists = 2,  // sort and store each sample's list (no compositing)
+  CountOnly = 3,   // only write each sample's list length (no sorting, no image)
 };
 
 // Everything one frame's tile pass reads besides what TileRenderer owns.
@@ -90,7 +91,7 @@ class TileRenderer {
   ClQueue& q_;
   std::string options_;  // of the Composite pass
   int tile_ = 0, spp_side_ = 1;
-  cl::Kernel kernels_[3];
+  cl::Kernel kernels_[4];
   uint32_t groups_ = 1;
   uint32_t capacity_ = 256;
   size_t n_tiles_ = 0;

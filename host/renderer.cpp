@@ -443,7 +443,7 @@ class RendererImpl : public RendererBase {
       lists_.prepare();
       ProgressFn cancel_only = nullptr;
       if (progress) cancel_only = [&progress, &part](double) { return progress(part(0.5)); };
-      const TileRun run = tiles_.run(TilePass::CountLists, tile_inputs(), cancel_only);
+      const TileRun run = tiles_.run(TilePass::CountOnly, tile_inputs(), cancel_only);
       st.tiles_rerendered += run.tiles_rerendered;
       st.list_capacity = std::max<uint64_t>(st.list_capacity, run.capacity);
       const std::vector<uint32_t> bt = tiles_.tile_stats(), bc = sort_->counts().download(q_, "tile face counts");

@@ -10,7 +10,7 @@
    Build options: GL_TILE (tile side), GL_SPP_SIDE (sqrt of samples per
    pixel), GL_CHUNK (faces staged at once), GL_PERSPECTIVE, GL_DOUBLE,
    GL_TWO_PHASE (1: also write per-sample list lengths; 2: store the sorted
-   lists instead of compositing). */
+   lists instead of compositing; 3: only write the lengths). */
 #include "shared/frame.h"
 #include "shared/hit.h"
 #include "shared/real.h"
@@ -355,8 +355,11 @@ GL_INLINE PixelCounts finish_pixel(const uint lid, const int pi, const int pj, _
     }
     __global Hit* list = sample_list(tf, ls, fr);
     const size_t gs = gl_sample_index(pi, pj, sm, GL_SPP_SIDE, fr);
-#if GL_TWO_PHASE == 1
+#if GL_TWO_PHASE == 1 || GL_TWO_PHASE == 3
     sample_counts[gs] = (uint)n;
+#endif
+#if GL_TWO_PHASE == 3
+    continue; /* counts only: a batch's first pass (merge_lists.cl) */
 #endif
 #ifdef GL_EXPERIMENT_NO_COMPOSITE
     continue;
@@ -388,7 +391,7 @@ GL_INLINE PixelCounts finish_pixel(const uint lid, const int pi, const int pj, _
     const real Yup = gl_sample_y(pj * GL_SPP_SIDE + sm / GL_SPP_SIDE, GL_SPP_SIDE, fr);
     pixel_add(acc, &zmin, &ncross, composite_sample(list, n, args, X, Yup));
   }
-#if GL_TWO_PHASE != 2
+#if GL_TWO_PHASE != 2 && GL_TWO_PHASE != 3
   /* The image buffers hold the rows from fr.band_y0 on (a band, when the
      whole image does not fit the device). */
   pixel_write(rgba, zbuf, nbuf, (size_t)(pj - fr.band_y0) * fr.width + pi, acc, zmin, ncross, args->t_center, SPP);
