@@ -1,5 +1,6 @@
 #include "host/batches.h"
 
+#include <algorithm>
 #include <iomanip>
 #include <sstream>
 #include <string>
@@ -95,10 +96,9 @@ void build_batch(ClQueue& q, const std::vector<const FaceSource*>& sources, cons
     for (const WallSpec& w : walls) has_walls = has_walls || size_t(w.block) == p.source;
   }
   q.finish("batch set-up");
-  if (!has_walls && !count_kinds) return;
-  std::vector<GlFace> faces = out->faces.download(q, "batch face list");
-  faces.resize(size_t(batch.slots));
   if (has_walls) {
+    std::vector<GlFace> faces = out->faces.download(q, "batch face list");
+    faces.resize(size_t(batch.slots));
     for (const BatchPart& p : batch.parts)
       for (size_t w = 0; w < walls.size(); ++w)
         if (size_t(walls[w].block) == p.source)
@@ -106,7 +106,23 @@ void build_batch(ClQueue& q, const std::vector<const FaceSource*>& sources, cons
                                             faces.data() + p.batch_face_first, p.l0, p.l1);
     out->faces.upload(q, faces, "batch face list");
   }
-  if (count_kinds) out->counts = count_faces(faces.data(), faces.size());
+  if (count_kinds) {
+    // On the device: a batch's faces are gigabytes at the sizes batches are for.
+    DeviceBuffer<uint32_t> counts(q, 8, "face kind counts");
+    counts.fill(q, 0, "face kind counts");
+    cl::Kernel k = q.runtime().kernel("structured_faces", "count_face_kinds");
+    set_args(k, "count_face_kinds", out->faces, cl_ulong(batch.slots), counts);
+    const size_t items = std::min<size_t>(size_t(batch.slots + 63) / 64 * 64, 64 * 1024);
+    run_1d(q, k, items, 64, "count_face_kinds");
+    const std::vector<uint32_t> c = counts.download(q, "face kind counts");
+    out->counts = FaceCounts{};
+    out->counts.slots = batch.slots;
+    out->counts.none = c[GL_FACE_NONE];
+    out->counts.internal = c[GL_FACE_INTERNAL];
+    out->counts.external = c[GL_FACE_EXTERNAL];
+    out->counts.wall = c[GL_FACE_WALL];
+    out->counts.geometry = c[GL_FACE_GEOMETRY];
+  }
 }
 
 }  // namespace gridlight

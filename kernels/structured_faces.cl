@@ -63,3 +63,13 @@ __kernel void structured_faces(const GlBlock b, __global const uchar* live, cons
   out.kind = nlive == 2 ? GL_FACE_INTERNAL : nlive == 1 ? GL_FACE_EXTERNAL : GL_FACE_NONE;
   faces[b.face_offset + f] = out;
 }
+
+/* Face kinds counted on the device (a batch's statistics, host/batches.cpp):
+   counts[GL_KIND] += faces of that kind among faces[0, n). Each work-item
+   sums a strided share privately, then adds once per kind. */
+__kernel void count_face_kinds(__global const GlFace* faces, const ulong n, __global uint* counts) {
+  uint c[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  for (ulong f = get_global_id(0); f < n; f += get_global_size(0)) c[GL_KIND(faces[f].kind) & 7]++;
+  for (int k = 0; k < 8; ++k)
+    if (c[k]) atomic_add(&counts[k], c[k]);
+}
