@@ -81,7 +81,7 @@ void TileRenderer<Real>::configure(int tile, int q, const std::string& geometry,
                        " KiB of local memory; " + info.name + " has " + std::to_string(info.local_mem / 1024) +
                        " KiB: use a smaller render.tile");
     kernels_[0] = k;
-    kernels_[1] = kernels_[2] = kernels_[3] = cl::Kernel();
+    kernels_[1] = kernels_[2] = kernels_[3] = kernels_[4] = cl::Kernel();
     options_ = options;
     tile_ = tile;
     spp_side_ = q;
@@ -165,13 +165,15 @@ void TileRenderer<Real>::run_batches(TilePass pass, const TileInputs& in, Device
   const char* kn = "render_tiles";
   cl::Kernel& k = kernel(pass);
   const bool lists = pass != TilePass::Composite;
-  const cl::Buffer& store = pass == TilePass::StoreLists ? in.store->buffer() : dummy_.buffer();
+  const bool stores = pass == TilePass::StoreLists || pass == TilePass::StoreAllocated;
+  const cl::Buffer& store = stores ? in.store->buffer() : dummy_.buffer();
+  const DeviceBuffer<uint32_t>& cursor = pass == TilePass::StoreAllocated ? *in.store_cursor : dummy_;
   // Arguments 6 and 7 (the batch's task range) are set per batch below.
   set_args(k, kn, *in.faces, *in.nodes, fr, Real(in.t_center), Real(in.pix_per_unit), tasks, cl_uint(0), cl_uint(0),
            next_, *in.counts, *in.offsets, *in.refs, in.tf->color(), in.tf->opacity(), *in.wall_colors,
            scratch_.buffer(), in.image->rgba, in.image->z, in.image->n, need_, tile_stats_, work_,
            lists ? *in.sample_counts : dummy_, lists ? *in.sample_offsets : dummy_, store, in.tf->knots(),
-           in.tf->knot_grid());
+           in.tf->knot_grid(), cursor);
   // Batches only to report progress and to let a cancel land: sized to
   // take about a quarter of a second each (from the time per task so far),
   // so that a long frame answers a cancel within a second. Scheduling

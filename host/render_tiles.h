@@ -31,6 +31,7 @@ enum class TilePass {
   CountLists = 1,  // ... and write each sample's list length
   StoreLists = 2,  // sort and store each sample's list (no compositing)
   CountOnly = 3,   // only write each sample's list length (no sorting, no image)
+  StoreAllocated = 4,  // sort and store each list where an atomic cursor puts it, with its length and offset
 };
 
 // Everything one frame's tile pass reads besides what TileRenderer owns.
@@ -51,6 +52,7 @@ struct TileInputs {
   DeviceBuffer<uint32_t>* sample_counts = nullptr;
   DeviceBuffer<uint32_t>* sample_offsets = nullptr;
   DeviceBuffer<uint8_t>* store = nullptr;
+  DeviceBuffer<uint32_t>* store_cursor = nullptr;  // StoreAllocated: {entries taken, entries the store holds}
   // List entries per sample the view sort expects the longest list to need
   // (its largest box density): the lists start that long where the device
   // memory allows, so that tiles are not rendered twice.
@@ -91,7 +93,7 @@ class TileRenderer {
   ClQueue& q_;
   std::string options_;  // of the Composite pass
   int tile_ = 0, spp_side_ = 1;
-  cl::Kernel kernels_[4];
+  cl::Kernel kernels_[5];
   uint32_t groups_ = 1;
   uint32_t capacity_ = 256;
   size_t n_tiles_ = 0;

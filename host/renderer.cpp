@@ -199,6 +199,7 @@ class RendererImpl : public RendererBase {
     if (batched_) {
       centre_ = centre;  // each batch uploads its nodes in its frame
       batches_ = plan_batches(sources_, visible, limits_);
+      if (batch_hits_.size() != batches_.size()) batch_hits_.clear();
     } else if (!nodes_uploaded_ || centre != centre_) {
       std::vector<std::vector<double>> scalar;
       for (const DataBlock& b : data_.blocks) scalar.push_back(b.scalar);
@@ -437,36 +438,71 @@ class RendererImpl : public RendererBase {
       q_.finish("task_order");
       st.t_task_order += ms_since(t);
 
-      // The batch's lists: lengths, then the sorted lists themselves.
+      // The batch's sorted lists. With the batch's size from the frame
+      // before: one pass storing them where an atomic cursor puts them (and
+      // again when they outgrew that); else lengths first, then the lists.
       t = Clock::now();
       lists_.drop();
       lists_.prepare();
       ProgressFn cancel_only = nullptr;
       if (progress) cancel_only = [&progress, &part](double) { return progress(part(0.5)); };
-      const TileRun run = tiles_.run(TilePass::CountOnly, tile_inputs(), cancel_only);
+      const uint64_t guess = bi < batch_hits_.size() ? batch_hits_[bi] : 0;
+      TileRun run;
+      uint64_t crossings = 0;
+      auto sum_stats = [&]() {
+        const std::vector<uint32_t> bt = tiles_.tile_stats();
+        crossings = 0;
+        for (size_t i = 0; i < n_tiles_; ++i) crossings += bt[2 * i];
+        return bt;
+      };
+      std::vector<uint32_t> bt;
+      bool stored = false;
+      if (guess > 0) {
+        uint64_t cap = guess + guess / 8 + 4096;
+        if (lists_.allocate_store(cap)) {
+          run = tiles_.run(TilePass::StoreAllocated, tile_inputs(), cancel_only);
+          bt = sum_stats();
+          uint64_t taken = lists_.store_taken();
+          if (taken > cap) {  // they outgrew the guess: again, with room for all
+            cap = taken;
+            if (lists_.allocate_store(cap)) {
+              run = tiles_.run(TilePass::StoreAllocated, tile_inputs(), cancel_only);
+              bt = sum_stats();
+              taken = lists_.store_taken();
+            } else {
+              cap = 0;
+            }
+          }
+          stored = taken <= cap && taken >= crossings;  // fewer than the crossings: the cursor wrapped
+        }
+      }
+      if (!stored) {
+        run = tiles_.run(TilePass::CountOnly, tile_inputs(), cancel_only);
+        bt = sum_stats();
+        if (!lists_.allocate(crossings)) {
+          std::ostringstream m;
+          m << std::fixed << std::setprecision(1) << "too little device memory for the intersection lists of batch "
+            << bi + 1 << " of " << n_batches << ": " << crossings << " crossings take "
+            << double(crossings * KeptLists<Real>::hit_bytes()) / (1024 * 1024) << " MiB, more than the "
+            << double(lists_.budget()) / (1024 * 1024) << " MiB they may take on " << q_.info().name
+            << " (a smaller image or fewer samples per pixel fit)";
+          throw DeviceError(m.str());
+        }
+        tiles_.run(TilePass::StoreLists, tile_inputs(), cancel_only);
+      }
+      if (batch_hits_.size() <= bi) batch_hits_.resize(bi + 1, 0);
+      batch_hits_[bi] = std::max<uint64_t>(crossings, 1);
       st.tiles_rerendered += run.tiles_rerendered;
       st.list_capacity = std::max<uint64_t>(st.list_capacity, run.capacity);
-      const std::vector<uint32_t> bt = tiles_.tile_stats(), bc = sort_->counts().download(q_, "tile face counts");
+      const std::vector<uint32_t> bc = sort_->counts().download(q_, "tile face counts");
       const std::vector<uint32_t> bw = tiles_.group_work();
-      uint64_t crossings = 0;
       for (size_t i = 0; i < n_tiles_; ++i) {
         counts[i] += bc[i];
         tstats[2 * i] += bt[2 * i];
         tstats[2 * i + 1] = std::max(tstats[2 * i + 1], bt[2 * i + 1]);
-        crossings += bt[2 * i];
       }
       work.resize(std::max(work.size(), bw.size()), 0);
       for (size_t g = 0; g < bw.size(); ++g) work[g] += bw[g];
-      if (!lists_.allocate(crossings)) {
-        std::ostringstream m;
-        m << std::fixed << std::setprecision(1) << "too little device memory for the intersection lists of batch "
-          << bi + 1 << " of " << n_batches << ": " << crossings << " crossings take "
-          << double(crossings * KeptLists<Real>::hit_bytes()) / (1024 * 1024) << " MiB, more than the "
-          << double(lists_.budget()) / (1024 * 1024) << " MiB they may take on " << q_.info().name
-          << " (a smaller image or fewer samples per pixel fit)";
-        throw DeviceError(m.str());
-      }
-      tiles_.run(TilePass::StoreLists, tile_inputs(), cancel_only);
       st.t_render += ms_since(t);
       report(progress, part(0.8));
       t = Clock::now();
@@ -614,6 +650,7 @@ class RendererImpl : public RendererBase {
     in.sample_counts = &lists_.sample_counts();
     in.sample_offsets = &lists_.sample_offsets();
     in.store = &lists_.store();
+    in.store_cursor = &lists_.store_cursor();
     return in;
   }
 
@@ -704,6 +741,7 @@ class RendererImpl : public RendererBase {
   BatchGrid batch_;             // the batch on the device
   MergedLists<Real> merged_;
   bool faces_counted_ = false;  // base_.faces_total holds the batches' faces
+  std::vector<uint64_t> batch_hits_;  // per batch, its crossings in the last frame
   std::vector<std::vector<double>> geometry_scalar_;  // zeros: geometry has no scalar
 };
 

@@ -50,6 +50,24 @@ bool KeptLists<Real>::allocate(uint64_t intersections) {
 }
 
 template <class Real>
+bool KeptLists<Real>::allocate_store(uint64_t hits) {
+  kept_ = false;
+  hits = std::max<uint64_t>(hits, 1);
+  const uint64_t bytes = hits * hit_bytes();
+  if (hits > 0xffffffffull || bytes > budget()) return false;
+  store_ = DeviceBuffer<uint8_t>();
+  store_ = DeviceBuffer<uint8_t>(q_, size_t(bytes), "kept intersection lists");
+  if (cursor_.size() != 2) cursor_ = DeviceBuffer<uint32_t>(q_, 2, "list store cursor");
+  cursor_.upload(q_, {0u, uint32_t(hits)}, "list store cursor");
+  return true;
+}
+
+template <class Real>
+uint64_t KeptLists<Real>::store_taken() {
+  return cursor_.download(q_, "list store cursor")[0];
+}
+
+template <class Real>
 void KeptLists<Real>::composite(const TileInputs& in) {
   if (!composite_()) composite_ = q_.runtime().kernel("composite", "composite_lists", options_);
   if (no_shade_.size() == 0) no_shade_ = DeviceBuffer<Real>(q_, 1, "unused shade");

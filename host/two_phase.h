@@ -32,6 +32,13 @@ class KeptLists {
   bool allocate(uint64_t intersections);
   // After the StoreLists pass.
   void mark_kept() { kept_ = true; }
+  // For a StoreAllocated pass: a store of `hits` entries, the cursor at
+  // {0, hits}. False (nothing allocated) when they do not fit.
+  bool allocate_store(uint64_t hits);
+  // After a StoreAllocated pass: the entries it took (more than the store
+  // holds: run it again after allocate_store of that many).
+  uint64_t store_taken();
+  DeviceBuffer<uint32_t>& store_cursor() { return cursor_; }
 
   // Re-composites every pixel from the kept lists into in.image.
   void composite(const TileInputs& in);
@@ -46,6 +53,7 @@ class KeptLists {
   bool kept_ = false;
   DeviceBuffer<uint32_t> counts_, offsets_;
   DeviceBuffer<uint8_t> store_;
+  DeviceBuffer<uint32_t> cursor_;
   DeviceBuffer<Real> no_shade_;  // composite.cl's shade argument, unread without GL_KNOWN_SHADE
 };
 

@@ -10,7 +10,9 @@
    Build options: GL_TILE (tile side), GL_SPP_SIDE (sqrt of samples per
    pixel), GL_CHUNK (faces staged at once), GL_PERSPECTIVE, GL_DOUBLE,
    GL_TWO_PHASE (1: also write per-sample list lengths; 2: store the sorted
-   lists instead of compositing; 3: only write the lengths). */
+   lists instead of compositing; 3: only write the lengths; 4: store the
+   sorted lists where an atomic cursor allocates them, writing each sample's
+   length and offset: one pass instead of 3 then 2, for a render in batches). */
 #include "shared/frame.h"
 #include "shared/hit.h"
 #include "shared/real.h"
@@ -338,7 +340,8 @@ typedef struct {
 GL_INLINE PixelCounts finish_pixel(const uint lid, const int pi, const int pj, __local const uint* lcnt,
                                    const TileFrame tf, const CompositeArgs* args, __global float* rgba,
                                    __global float* zbuf, __global float* nbuf, __global uint* sample_counts,
-                                   __global const uint* sample_offsets, __global Hit* store) {
+                                   __global uint* sample_offsets, __global Hit* store,
+                                   __global uint* store_cursor) {
   const GlFrame fr = args->fr;
   PixelCounts pc = {0, 0, 0};
   real acc[4] = {0, 0, 0, 0};
@@ -384,6 +387,19 @@ GL_INLINE PixelCounts finish_pixel(const uint lid, const int pi, const int pj, _
     for (int a = 0; a < n; ++a) store[sample_offsets[gs] + a] = list[a];
     continue;
 #endif
+#if GL_TWO_PHASE == 4
+    /* store_cursor: {entries taken, entries the store holds}. The host reads
+       how many were taken; when they did not fit it runs the pass again with
+       a store that large. The offsets depend on scheduling, the lists do not. */
+    {
+      const uint off = n > 0 ? atomic_add(&store_cursor[0], (uint)n) : 0u;
+      sample_counts[gs] = (uint)n;
+      sample_offsets[gs] = off;
+      if ((ulong)off + (ulong)n <= (ulong)store_cursor[1])
+        for (int a = 0; a < n; ++a) store[off + a] = list[a];
+    }
+    continue;
+#endif
 #ifdef GL_EXPERIMENT_NO_SHADE
     continue;
 #endif
@@ -391,7 +407,7 @@ GL_INLINE PixelCounts finish_pixel(const uint lid, const int pi, const int pj, _
     const real Yup = gl_sample_y(pj * GL_SPP_SIDE + sm / GL_SPP_SIDE, GL_SPP_SIDE, fr);
     pixel_add(acc, &zmin, &ncross, composite_sample(list, n, args, X, Yup));
   }
-#if GL_TWO_PHASE != 2 && GL_TWO_PHASE != 3
+#if GL_TWO_PHASE != 2 && GL_TWO_PHASE != 3 && GL_TWO_PHASE != 4
   /* The image buffers hold the rows from fr.band_y0 on (a band, when the
      whole image does not fit the device). */
   pixel_write(rgba, zbuf, nbuf, (size_t)(pj - fr.band_y0) * fr.width + pi, acc, zmin, ncross, args->t_center, SPP);
@@ -408,8 +424,8 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
                   __constant const float* wall_colors,
                   __global Hit* scratch, __global float* rgba, __global float* zbuf, __global float* nbuf,
                   __global uint* tile_need, __global uint* tile_stats, __global uint* group_work,
-                  __global uint* sample_counts, __global const uint* sample_offsets, __global Hit* store,
-                  __global const float* knots, __global const int* knot_grid) {
+                  __global uint* sample_counts, __global uint* sample_offsets, __global Hit* store,
+                  __global const float* knots, __global const int* knot_grid, __global uint* store_cursor) {
   __local TriCache tc;
   __local FaceChunk fc;
   __local uint lcnt[L_SIZE * SPP];
@@ -456,7 +472,8 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
     /* Compositing: one work-item per pixel; the pixel is the mean of its samples. */
     if (pi < fr.width && pj < fr.height) {
       const PixelCounts pc =
-          finish_pixel(lid, pi, pj, lcnt, tf, &args, rgba, zbuf, nbuf, sample_counts, sample_offsets, store);
+          finish_pixel(lid, pi, pj, lcnt, tf, &args, rgba, zbuf, nbuf, sample_counts, sample_offsets, store,
+                       store_cursor);
       atomic_add(&l_hits, pc.hits);
       atomic_add(&l_nonempty, pc.nonempty);
       if (pc.need) atomic_max(&l_need, pc.need);

@@ -126,6 +126,19 @@ void expect_batched_equals_in_core(const Scene& scene, const SceneData& data, ui
   EXPECT_EQ(b.stats.intersections, in_core.stats.intersections);
   EXPECT_DOUBLE_EQ(b.stats.depth_complexity, in_core.stats.depth_complexity);
   EXPECT_NE(b.stats.to_text().find("batches of at most"), std::string::npos);
+  // Frames after the first store each batch's lists in one pass, sized from
+  // the frame before (render_tiles.cl, GL_TWO_PHASE 4): again, and after a
+  // zoom that makes the lists outgrow that size.
+  EXPECT_TRUE(same_bits(batched.render().image, in_core.image)) << "second frame";
+  if (!scene.camera.perspective) {
+    CameraSpec zoomed = scene.camera;
+    zoomed.parallel_scale_auto = false;
+    zoomed.parallel_scale = batched.camera().parallel_scale * 0.6;
+    batched.set_view(zoomed, scene.image);
+    whole.set_view(zoomed, scene.image);
+    EXPECT_TRUE(same_bits(batched.render().image, whole.render().image)) << "zoomed in";
+    EXPECT_TRUE(same_bits(batched.render().image, whole.render().image)) << "zoomed in, second frame";
+  }
   if (!recomposite) return;
   batched.set_transfer_function(other_tf());
   whole.set_transfer_function(other_tf());
