@@ -21,19 +21,26 @@ void MergedLists<Real>::set_view(size_t samples, int spp_side, const std::string
   if (samples != samples_) {
     counts_ = offsets_ = next_counts_ = next_offsets_ = DeviceBuffer<uint32_t>();
     shade_ = next_shade_ = DeviceBuffer<Real>();
+    store_ = next_store_ = DeviceBuffer<uint8_t>();  // same-sized views keep them (grown, never shrunk)
     samples_ = samples;
   }
-  store_ = next_store_ = DeviceBuffer<uint8_t>();
   empty_ = true;
   total_ = 0;
 }
 
 template <class Real>
-void MergedLists<Real>::clear() {
+void MergedLists<Real>::grow(DeviceBuffer<uint8_t>& store, uint64_t bytes) {
+  bytes = std::max<uint64_t>(bytes, KeptLists<Real>::hit_bytes());
+  if (store.size() >= bytes) return;
+  store = DeviceBuffer<uint8_t>();  // freed before the larger one is allocated
+  store = DeviceBuffer<uint8_t>(q_, size_t(bytes), "merged intersection lists");
+}
+
+template <class Real>
+void MergedLists<Real>::clear(uint64_t expected_hits) {
   kept_ = false;
   empty_ = true;
   total_ = 0;
-  store_ = next_store_ = DeviceBuffer<uint8_t>();
   if (counts_.size() != samples_) {
     counts_ = DeviceBuffer<uint32_t>(q_, samples_, "merged list lengths");
     offsets_ = DeviceBuffer<uint32_t>(q_, samples_, "merged list offsets");
@@ -44,7 +51,13 @@ void MergedLists<Real>::clear() {
   }
   counts_.fill(q_, 0, "merged list lengths");
   offsets_.fill(q_, 0, "merged list offsets");
-  store_ = DeviceBuffer<uint8_t>(q_, KeptLists<Real>::hit_bytes(), "merged intersection lists");
+  // Both stores are kept from frame to frame (grown, never shrunk while the
+  // view lasts; sized for the frame before's lists and an eighth more):
+  // fresh pages cost their clearing.
+  const uint64_t want = (expected_hits + expected_hits / 8) * KeptLists<Real>::hit_bytes();
+  const uint64_t budget = std::min<uint64_t>(q_.info().max_alloc, q_.info().global_mem / 2);
+  grow(store_, want <= budget ? want : 0);
+  grow(next_store_, want <= budget ? want : 0);
 }
 
 template <class Real>
@@ -76,7 +89,7 @@ void MergedLists<Real>::add(KeptLists<Real>& batch, const std::vector<cl_uint2>&
       << " (a smaller image or fewer samples per pixel fit)";
     throw DeviceError(m.str());
   }
-  next_store_ = DeviceBuffer<uint8_t>(q_, size_t(std::max<uint64_t>(bytes, 1)), "merged intersection lists");
+  grow(next_store_, bytes);
   std::vector<cl_uint2> r = runs;
   if (r.empty()) r.push_back({{0, 0}});
   DeviceBuffer<cl_uint2> runs_buf(q_, r, "batch face runs", CL_MEM_READ_ONLY);
@@ -89,7 +102,6 @@ void MergedLists<Real>::add(KeptLists<Real>& batch, const std::vector<cl_uint2>&
   std::swap(offsets_, next_offsets_);
   std::swap(store_, next_store_);
   std::swap(shade_, next_shade_);
-  next_store_ = DeviceBuffer<uint8_t>();
   total_ = total;
   empty_ = false;
 }

@@ -20,8 +20,9 @@ class MergedLists {
   explicit MergedLists(ClQueue& q) : q_(q) {}
   // For a view of `samples` samples; kernels for its options. Drops the lists.
   void set_view(size_t samples, int spp_side, const std::string& geometry_options);
-  // A frame starts: no batch merged yet.
-  void clear();
+  // A frame starts: no batch merged yet. expected_hits: the merged lists'
+  // length the frame before (0: unknown), so both stores are sized once.
+  void clear(uint64_t expected_hits = 0);
   bool kept() const { return kept_; }
   void mark_kept() { kept_ = true; }
 
@@ -49,6 +50,7 @@ class MergedLists {
   DeviceBuffer<uint32_t> counts_, offsets_, next_counts_, next_offsets_;
   DeviceBuffer<uint8_t> store_, next_store_;
   DeviceBuffer<Real> shade_, next_shade_;
+  void grow(DeviceBuffer<uint8_t>& store, uint64_t bytes);
 };
 
 }  // namespace gridlight

@@ -398,7 +398,9 @@ class RendererImpl : public RendererBase {
     RenderResult result;
     result.stats = stats_base();
     RenderStats& st = result.stats;
-    merged_.clear();
+    uint64_t expected = 0;
+    for (uint64_t h : batch_hits_) expected += h;
+    merged_.clear(expected);
     std::vector<uint32_t> counts(n_tiles_, 0), tstats(2 * n_tiles_, 0), work;
     const bool count_kinds = !faces_counted_;
     FaceCounts kinds;

@@ -14,7 +14,21 @@ template <class Real>
 void NodeTransform<Real>::upload_parts(const std::vector<NodePart>& parts, const double centre[3]) {
   uint64_t total = 0;
   for (const NodePart& p : parts) total += p.count;
-  std::vector<Real> in(4 * size_t(total));
+  const size_t values = 4 * size_t(total);
+  // Grown, never shrunk: batches upload into one buffer (fresh pages cost
+  // their clearing), written through a map (no host copy on a CPU device).
+  if (in_.size() < values) {
+    in_ = DeviceBuffer<Real>();
+    in_ = DeviceBuffer<Real>(q_, values, "node positions", CL_MEM_READ_ONLY);
+  }
+  if (out_.size() < values) out_ = DeviceBuffer<Real>(q_, values, "transformed nodes");
+  count_ = uint32_t(total);
+  if (values == 0) return;
+  q_.runtime().count_enqueue("clEnqueueMapBuffer", "node positions");
+  cl_int err = CL_SUCCESS;
+  Real* in = static_cast<Real*>(q_.queue().enqueueMapBuffer(in_.buffer(), CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0,
+                                                            values * sizeof(Real), nullptr, nullptr, &err));
+  cl_check(err, "clEnqueueMapBuffer", "node positions");
   size_t at = 0;
   for (const NodePart& p : parts) {
     const NodeSpan n = p.source->nodes();
@@ -25,9 +39,8 @@ void NodeTransform<Real>::upload_parts(const std::vector<NodePart>& parts, const
       in[at + 3] = Real(p.scalar[i]);
     }
   }
-  in_ = DeviceBuffer<Real>(q_, in, "node positions", CL_MEM_READ_ONLY);
-  if (out_.size() < in.size()) out_ = DeviceBuffer<Real>(q_, in.size(), "transformed nodes");
-  count_ = uint32_t(total);
+  cl_check(q_.queue().enqueueUnmapMemObject(in_.buffer(), in), "clEnqueueUnmapMemObject", "node positions");
+  q_.finish("node positions");
 }
 
 template <class Real>

@@ -20,6 +20,7 @@ void KeptLists<Real>::set_view(size_t samples, int spp_side, const std::string& 
     composite_ = cl::Kernel();
     options_ = options;
   }
+  store_ = DeviceBuffer<uint8_t>();
   if (samples != samples_) {
     counts_ = DeviceBuffer<uint32_t>();
     offsets_ = DeviceBuffer<uint32_t>();
@@ -45,8 +46,17 @@ bool KeptLists<Real>::allocate(uint64_t intersections) {
   const uint64_t bytes = intersections * hit_bytes();
   if (intersections > 0xffffffffull || bytes > budget()) return false;
   exclusive_scan(q_, counts_, offsets_, samples_);
-  store_ = DeviceBuffer<uint8_t>(q_, size_t(std::max<uint64_t>(bytes, 1)), "kept intersection lists");
+  // Grown, never shrunk while the view lasts: a render in batches stores
+  // every batch's lists in it, and fresh pages cost their clearing.
+  grow_store(std::max<uint64_t>(bytes, 1));
   return true;
+}
+
+template <class Real>
+void KeptLists<Real>::grow_store(uint64_t bytes) {
+  if (store_.size() >= bytes) return;
+  store_ = DeviceBuffer<uint8_t>();  // freed before the larger one is allocated
+  store_ = DeviceBuffer<uint8_t>(q_, size_t(bytes), "kept intersection lists");
 }
 
 template <class Real>
@@ -55,8 +65,7 @@ bool KeptLists<Real>::allocate_store(uint64_t hits) {
   hits = std::max<uint64_t>(hits, 1);
   const uint64_t bytes = hits * hit_bytes();
   if (hits > 0xffffffffull || bytes > budget()) return false;
-  store_ = DeviceBuffer<uint8_t>();
-  store_ = DeviceBuffer<uint8_t>(q_, size_t(bytes), "kept intersection lists");
+  grow_store(bytes);
   if (cursor_.size() != 2) cursor_ = DeviceBuffer<uint32_t>(q_, 2, "list store cursor");
   cursor_.upload(q_, {0u, uint32_t(hits)}, "list store cursor");
   return true;

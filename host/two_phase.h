@@ -46,6 +46,9 @@ class KeptLists {
   static uint64_t hit_bytes();
 
  private:
+  // The store grows, and is never shrunk while the view lasts: a render in
+  // batches stores every batch's lists in it (fresh pages cost their clearing).
+  void grow_store(uint64_t bytes);
   ClQueue& q_;
   size_t samples_ = 0;
   std::string options_;
