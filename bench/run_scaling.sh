@@ -9,15 +9,16 @@
 # in the image, bytes per face and per node. Writes
 # bench/results/scaling-<host>.md, .json and a log-log plot of each phase's
 # time against cells, .svg.
-#   bench/run_scaling.sh [BUILD_DIR] [N ...]     (default N: 32 64 128 192 256)
+#   bench/run_scaling.sh [BUILD_DIR] [N ...]     (default N: 32 64 128 192 256 464)
 # REPEAT (default 3) warm frames; WORK (default ${TMPDIR:-/tmp}/gridlight-scaling)
 # holds the generated grids, which are not kept in the repository. N=464 is
-# the 10^8-node grid of issue 12 (1.6 GB of files).
+# the 10^8-cell grid of issue 12 (1.6 GB of files, about 10 GiB of memory:
+# it renders in batches; about 5 minutes of the run's 15 on a 2-core VM).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build}"
 shift || true
-sizes="${*:-32 64 128 192 256}"
+sizes="${*:-32 64 128 192 256 464}"
 repeat="${REPEAT:-3}"
 work="${WORK:-${TMPDIR:-/tmp}/gridlight-scaling}"
 gl="$build/gridlight"
