@@ -80,7 +80,7 @@ std::vector<Batch> plan_batches(const std::vector<const FaceSource*>& sources, c
 
 void build_batch(ClQueue& q, const std::vector<const FaceSource*>& sources, const std::vector<BlockRange>& blocks,
                  const std::vector<WallSpec>& walls, const Batch& batch, bool count_kinds, BatchGrid* out) {
-  if (out->faces.size() < batch.slots) out->faces = DeviceBuffer<GlFace>(q, size_t(batch.slots), "batch face list");
+  out->faces.grow(q, size_t(batch.slots), "batch face list");
   out->ranges.clear();
   out->runs.clear();
   bool has_walls = false;

@@ -126,6 +126,13 @@ class DeviceBuffer {
     if (count_)
       cl_check(q.queue().enqueueFillBuffer(buffer_, value, 0, count_ * sizeof(T)), "clEnqueueFillBuffer", what);
   }
+  // At least `count` elements: reallocated (the old buffer freed first, its
+  // contents lost) only when smaller; a buffer reused so is never shrunk.
+  void grow(ClQueue& q, size_t count, const std::string& what, cl_mem_flags flags = CL_MEM_READ_WRITE) {
+    if (count_ >= count && buffer_()) return;
+    *this = DeviceBuffer();
+    *this = DeviceBuffer(q, count, what, flags);
+  }
   size_t size() const { return count_; }
   const cl::Buffer& buffer() const { return buffer_; }
   cl::Buffer& buffer() { return buffer_; }

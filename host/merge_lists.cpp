@@ -30,10 +30,7 @@ void MergedLists<Real>::set_view(size_t samples, int spp_side, const std::string
 
 template <class Real>
 void MergedLists<Real>::grow(DeviceBuffer<uint8_t>& store, uint64_t bytes) {
-  bytes = std::max<uint64_t>(bytes, KeptLists<Real>::hit_bytes());
-  if (store.size() >= bytes) return;
-  store = DeviceBuffer<uint8_t>();  // freed before the larger one is allocated
-  store = DeviceBuffer<uint8_t>(q_, size_t(bytes), "merged intersection lists");
+  store.grow(q_, size_t(std::max<uint64_t>(bytes, KeptLists<Real>::hit_bytes())), "merged intersection lists");
 }
 
 template <class Real>
@@ -116,12 +113,7 @@ uint64_t MergedLists<Real>::nonempty_samples() const {
 template <class Real>
 void MergedLists<Real>::composite(const TileInputs& in) {
   if (!composite_()) composite_ = q_.runtime().kernel("composite", "composite_lists", options_ + " -DGL_KNOWN_SHADE");
-  const char* kn = "composite_lists";
-  set_args(composite_, kn, store_.buffer(), offsets_, counts_, in.frame, Real(in.t_center), Real(in.pix_per_unit),
-           *in.faces, *in.nodes, in.tf->color(), in.tf->opacity(), *in.wall_colors, in.image->rgba, in.image->z,
-           in.image->n, in.tf->knots(), in.tf->knot_grid(), shade_);
-  run_1d(q_, composite_, size_t(in.image->width) * size_t(in.image->height), 64, kn);
-  q_.finish(kn);
+  KeptLists<Real>::run_composite(q_, composite_, store_, offsets_, counts_, in, shade_);
 }
 
 template class MergedLists<float>;

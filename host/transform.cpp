@@ -17,11 +17,8 @@ void NodeTransform<Real>::upload_parts(const std::vector<NodePart>& parts, const
   const size_t values = 4 * size_t(total);
   // Grown, never shrunk: batches upload into one buffer (fresh pages cost
   // their clearing), written through a map (no host copy on a CPU device).
-  if (in_.size() < values) {
-    in_ = DeviceBuffer<Real>();
-    in_ = DeviceBuffer<Real>(q_, values, "node positions", CL_MEM_READ_ONLY);
-  }
-  if (out_.size() < values) out_ = DeviceBuffer<Real>(q_, values, "transformed nodes");
+  in_.grow(q_, values, "node positions", CL_MEM_READ_ONLY);
+  out_.grow(q_, values, "transformed nodes");
   count_ = uint32_t(total);
   if (values == 0) return;
   q_.runtime().count_enqueue("clEnqueueMapBuffer", "node positions");

@@ -48,15 +48,8 @@ bool KeptLists<Real>::allocate(uint64_t intersections) {
   exclusive_scan(q_, counts_, offsets_, samples_);
   // Grown, never shrunk while the view lasts: a render in batches stores
   // every batch's lists in it, and fresh pages cost their clearing.
-  grow_store(std::max<uint64_t>(bytes, 1));
+  store_.grow(q_, size_t(std::max<uint64_t>(bytes, 1)), "kept intersection lists");
   return true;
-}
-
-template <class Real>
-void KeptLists<Real>::grow_store(uint64_t bytes) {
-  if (store_.size() >= bytes) return;
-  store_ = DeviceBuffer<uint8_t>();  // freed before the larger one is allocated
-  store_ = DeviceBuffer<uint8_t>(q_, size_t(bytes), "kept intersection lists");
 }
 
 template <class Real>
@@ -65,7 +58,7 @@ bool KeptLists<Real>::allocate_store(uint64_t hits) {
   hits = std::max<uint64_t>(hits, 1);
   const uint64_t bytes = hits * hit_bytes();
   if (hits > 0xffffffffull || bytes > budget()) return false;
-  grow_store(bytes);
+  store_.grow(q_, size_t(bytes), "kept intersection lists");
   if (cursor_.size() != 2) cursor_ = DeviceBuffer<uint32_t>(q_, 2, "list store cursor");
   cursor_.upload(q_, {0u, uint32_t(hits)}, "list store cursor");
   return true;
@@ -80,12 +73,19 @@ template <class Real>
 void KeptLists<Real>::composite(const TileInputs& in) {
   if (!composite_()) composite_ = q_.runtime().kernel("composite", "composite_lists", options_);
   if (no_shade_.size() == 0) no_shade_ = DeviceBuffer<Real>(q_, 1, "unused shade");
+  run_composite(q_, composite_, store_, offsets_, counts_, in, no_shade_);
+}
+
+template <class Real>
+void KeptLists<Real>::run_composite(ClQueue& q, cl::Kernel& kernel, const DeviceBuffer<uint8_t>& store,
+                                    const DeviceBuffer<uint32_t>& offsets, const DeviceBuffer<uint32_t>& counts,
+                                    const TileInputs& in, const DeviceBuffer<Real>& shade) {
   const char* kn = "composite_lists";
-  set_args(composite_, kn, store_.buffer(), offsets_, counts_, in.frame, Real(in.t_center), Real(in.pix_per_unit),
-           *in.faces, *in.nodes, in.tf->color(), in.tf->opacity(), *in.wall_colors, in.image->rgba, in.image->z,
-           in.image->n, in.tf->knots(), in.tf->knot_grid(), no_shade_);
-  run_1d(q_, composite_, size_t(in.image->width) * size_t(in.image->height), 64, kn);
-  q_.finish(kn);
+  set_args(kernel, kn, store, offsets, counts, in.frame, Real(in.t_center), Real(in.pix_per_unit), *in.faces,
+           *in.nodes, in.tf->color(), in.tf->opacity(), *in.wall_colors, in.image->rgba, in.image->z, in.image->n,
+           in.tf->knots(), in.tf->knot_grid(), shade);
+  run_1d(q, kernel, size_t(in.image->width) * size_t(in.image->height), 64, kn);
+  q.finish(kn);
 }
 
 template class KeptLists<float>;

@@ -44,11 +44,14 @@ class KeptLists {
   void composite(const TileInputs& in);
 
   static uint64_t hit_bytes();
+  // Runs composite.cl's composite_lists (`kernel`) over lists (store,
+  // offsets, counts) into in.image; shade: each sample's first wall's shade
+  // (a GL_KNOWN_SHADE build) or an unread buffer.
+  static void run_composite(ClQueue& q, cl::Kernel& kernel, const DeviceBuffer<uint8_t>& store,
+                            const DeviceBuffer<uint32_t>& offsets, const DeviceBuffer<uint32_t>& counts,
+                            const TileInputs& in, const DeviceBuffer<Real>& shade);
 
  private:
-  // The store grows, and is never shrunk while the view lasts: a render in
-  // batches stores every batch's lists in it (fresh pages cost their clearing).
-  void grow_store(uint64_t bytes);
   ClQueue& q_;
   size_t samples_ = 0;
   std::string options_;

@@ -24,39 +24,10 @@ using nlohmann::json;
 
 namespace {
 
+using test::box_block;
 using test::device;
-
-::testing::AssertionResult same_bits(const Image& a, const Image& b) {
-  if (a.width != b.width || a.height != b.height || a.rgba.empty() || a.rgba.size() != b.rgba.size() ||
-      a.z.size() != b.z.size() || a.n.size() != b.n.size())
-    return ::testing::AssertionFailure() << "sizes differ";
-  size_t differ = 0;
-  for (size_t i = 0; i < a.rgba.size(); ++i) differ += std::memcmp(&a.rgba[i], &b.rgba[i], sizeof(float)) != 0;
-  if (differ) return ::testing::AssertionFailure() << differ << " RGBA values differ";
-  if (std::memcmp(a.z.data(), b.z.data(), a.z.size() * sizeof(float)) != 0)
-    return ::testing::AssertionFailure() << "Z differs";
-  if (std::memcmp(a.n.data(), b.n.data(), a.n.size() * sizeof(float)) != 0)
-    return ::testing::AssertionFailure() << "N differs";
-  return ::testing::AssertionSuccess();
-}
-
-StructuredBlock box_block(int ni, int nj, int nk, double x0, double x1, double y0, double y1, double z0, double z1,
-                          double warp) {
-  StructuredBlock b;
-  b.ni = ni;
-  b.nj = nj;
-  b.nk = nk;
-  for (int k = 0; k < nk; ++k)
-    for (int j = 0; j < nj; ++j)
-      for (int i = 0; i < ni; ++i) {
-        const double x = x0 + (x1 - x0) * i / (ni - 1), y = y0 + (y1 - y0) * j / (nj - 1),
-                     z = z0 + (z1 - z0) * k / (nk - 1);
-        b.x.push_back(x + warp * std::sin(1.3 * y + 0.7 * z));
-        b.y.push_back(y + warp * std::sin(0.9 * x - 0.4 * z));
-        b.z.push_back(z + warp * std::cos(0.8 * x + 1.1 * y));
-      }
-  return b;
-}
+using test::other_tf;
+using test::same_bits;
 
 // Two blocks sharing the plane x = 0 (their tied crossings there sort by
 // SPEC 6's order, across batches), the first with a blanked node, and a
@@ -96,15 +67,6 @@ json scene_json(int w, int h) {
                 {"color", json::array({json::array({0, 0.1, 0.2, 1}), json::array({0.5, 1, 1, 0.3}),
                                        json::array({1, 1, 0.2, 0})})},
                 {"opacity", json::array({json::array({0, 0.05}), json::array({0.4, 0.3}), json::array({1, 0.8})})}}}};
-}
-
-TransferFunctionSpec other_tf() {
-  TransferFunctionSpec tf;
-  tf.range_auto = false;
-  tf.range = {0.2, 1.6};
-  tf.color = {{0, 1, 0.2, 0}, {1, 0, 0.4, 1}};
-  tf.opacity = {{0, 0.01}, {0.6, 0.3}, {1, 0.05}};
-  return tf;
 }
 
 // The scene in core and in batches of at most `slots` face slots: the same

@@ -3,6 +3,7 @@
 // comparisons over all RGBA channels that refuse images of different sizes.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -24,6 +25,51 @@ inline ClRuntime& runtime() { return device().runtime(); }
 inline ClQueue& queue() {
   static ClQueue q(runtime());
   return q;
+}
+
+// Bit-identical images: RGBA, Z and N; says which channel differs.
+inline ::testing::AssertionResult same_bits(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height || a.rgba.empty() || a.rgba.size() != b.rgba.size() ||
+      a.z.size() != b.z.size() || a.n.size() != b.n.size())
+    return ::testing::AssertionFailure() << "sizes differ: " << a.width << "x" << a.height << " vs " << b.width << "x"
+                                         << b.height;
+  size_t differ = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) differ += std::memcmp(&a.rgba[i], &b.rgba[i], sizeof(float)) != 0;
+  if (differ) return ::testing::AssertionFailure() << differ << " RGBA values differ";
+  if (std::memcmp(a.z.data(), b.z.data(), a.z.size() * sizeof(float)) != 0)
+    return ::testing::AssertionFailure() << "Z differs";
+  if (std::memcmp(a.n.data(), b.n.data(), a.n.size() * sizeof(float)) != 0)
+    return ::testing::AssertionFailure() << "N differs";
+  return ::testing::AssertionSuccess();
+}
+
+// An ni x nj x nk block spanning the box, its nodes displaced by a smooth warp.
+inline StructuredBlock box_block(int ni, int nj, int nk, double x0, double x1, double y0, double y1, double z0,
+                                 double z1, double warp = 0) {
+  StructuredBlock b;
+  b.ni = ni;
+  b.nj = nj;
+  b.nk = nk;
+  for (int k = 0; k < nk; ++k)
+    for (int j = 0; j < nj; ++j)
+      for (int i = 0; i < ni; ++i) {
+        const double x = x0 + (x1 - x0) * i / (ni - 1), y = y0 + (y1 - y0) * j / (nj - 1),
+                     z = z0 + (z1 - z0) * k / (nk - 1);
+        b.x.push_back(x + warp * std::sin(1.3 * y + 0.7 * z));
+        b.y.push_back(y + warp * std::sin(0.9 * x - 0.4 * z));
+        b.z.push_back(z + warp * std::cos(0.8 * x + 1.1 * y));
+      }
+  return b;
+}
+
+// A transfer function unlike the demo's, for re-composite tests.
+inline TransferFunctionSpec other_tf() {
+  TransferFunctionSpec tf;
+  tf.range_auto = false;
+  tf.range = {0.2, 1.6};
+  tf.color = {{0, 1, 0.2, 0}, {1, 0, 0.4, 1}};
+  tf.opacity = {{0, 0.01}, {0.6, 0.3}, {1, 0.05}};
+  return tf;
 }
 
 // True when both images have the same non-zero size and full RGBA data;

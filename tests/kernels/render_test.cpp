@@ -19,27 +19,10 @@ using nlohmann::json;
 
 namespace {
 
+using test::box_block;
 using test::device;
 
 // A box grid of ni x nj x nk nodes spanning [x0,x1]x[y0,y1]x[z0,z1], scalar f(x,y,z).
-StructuredBlock box_block(int ni, int nj, int nk, double x0, double x1, double y0, double y1, double z0, double z1,
-                          double warp = 0) {
-  StructuredBlock b;
-  b.ni = ni;
-  b.nj = nj;
-  b.nk = nk;
-  for (int k = 0; k < nk; ++k)
-    for (int j = 0; j < nj; ++j)
-      for (int i = 0; i < ni; ++i) {
-        const double x = x0 + (x1 - x0) * i / (ni - 1), y = y0 + (y1 - y0) * j / (nj - 1),
-                     z = z0 + (z1 - z0) * k / (nk - 1);
-        b.x.push_back(x + warp * std::sin(1.3 * y + 0.7 * z));
-        b.y.push_back(y + warp * std::sin(0.9 * x - 0.4 * z));
-        b.z.push_back(z + warp * std::cos(0.8 * x + 1.1 * y));
-      }
-  return b;
-}
-
 SceneData make_data(std::vector<StructuredBlock> blocks,
                     double (*field)(double, double, double) = [](double x, double y, double z) {
                       return 0.5 + 0.3 * std::sin(x) * std::cos(0.7 * y) + 0.1 * z;

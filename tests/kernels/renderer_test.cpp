@@ -18,20 +18,8 @@ using namespace gridlight;
 namespace {
 
 using test::device;
-
-::testing::AssertionResult same_bits(const Image& a, const Image& b) {
-  if (a.width != b.width || a.height != b.height || a.rgba.empty() || a.rgba.size() != b.rgba.size() ||
-      a.z.size() != b.z.size() || a.n.size() != b.n.size())
-    return ::testing::AssertionFailure() << "sizes differ: " << a.width << "x" << a.height << " vs " << b.width << "x"
-                                         << b.height;
-  if (std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)) != 0)
-    return ::testing::AssertionFailure() << "RGBA differs";
-  if (std::memcmp(a.z.data(), b.z.data(), a.z.size() * sizeof(float)) != 0)
-    return ::testing::AssertionFailure() << "Z differs";
-  if (std::memcmp(a.n.data(), b.n.data(), a.n.size() * sizeof(float)) != 0)
-    return ::testing::AssertionFailure() << "N differs";
-  return ::testing::AssertionSuccess();
-}
+using test::other_tf;
+using test::same_bits;
 
 Scene demo(int w, int h, std::vector<std::string> sets = {}) {
   sets.push_back("image.width=" + std::to_string(w));
@@ -39,14 +27,6 @@ Scene demo(int w, int h, std::vector<std::string> sets = {}) {
   return builtin_demo_scene(sets);
 }
 
-TransferFunctionSpec other_tf() {
-  TransferFunctionSpec tf;
-  tf.range_auto = false;
-  tf.range = {0.2, 1.6};
-  tf.color = {{0, 1, 0.2, 0}, {1, 0, 0.4, 1}};
-  tf.opacity = {{0, 0.01}, {0.6, 0.3}, {1, 0.05}};
-  return tf;
-}
 
 }  // namespace
 

@@ -13,14 +13,7 @@ using namespace gridlight;
 namespace {
 
 using test::device;
-
-bool same_bits(const Image& a, const Image& b) {
-  return a.width == b.width && a.height == b.height && !a.rgba.empty() && a.rgba.size() == b.rgba.size() &&
-         a.z.size() == b.z.size() && a.n.size() == b.n.size() &&
-         std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)) == 0 &&
-         std::memcmp(a.z.data(), b.z.data(), a.z.size() * sizeof(float)) == 0 &&
-         std::memcmp(a.n.data(), b.n.data(), a.n.size() * sizeof(float)) == 0;
-}
+using test::same_bits;
 
 Scene demo_scene(int w, int h, int spp, const std::string& precision) {
   return builtin_demo_scene({"image.width=" + std::to_string(w), "image.height=" + std::to_string(h),
