@@ -28,9 +28,15 @@ void MergedLists<Real>::set_view(size_t samples, int spp_side, const std::string
   total_ = 0;
 }
 
+// To at least `bytes`; when it must grow, by half again as much (up to
+// the budget), so that a frame whose lists grow batch by batch reallocates
+// a few times, not once per batch.
 template <class Real>
 void MergedLists<Real>::grow(DeviceBuffer<uint8_t>& store, uint64_t bytes) {
-  store.grow(q_, size_t(std::max<uint64_t>(bytes, KeptLists<Real>::hit_bytes())), "merged intersection lists");
+  bytes = std::max<uint64_t>(bytes, KeptLists<Real>::hit_bytes());
+  if (store.size() >= bytes) return;
+  const uint64_t budget = std::min<uint64_t>(q_.info().max_alloc, q_.info().global_mem / 2);
+  store.grow(q_, size_t(std::max(bytes, std::min(budget, bytes + bytes / 2))), "merged intersection lists");
 }
 
 template <class Real>
@@ -49,9 +55,9 @@ void MergedLists<Real>::clear(uint64_t expected_hits) {
   counts_.fill(q_, 0, "merged list lengths");
   offsets_.fill(q_, 0, "merged list offsets");
   // Both stores are kept from frame to frame (grown, never shrunk while the
-  // view lasts; sized for the frame before's lists and an eighth more):
-  // fresh pages cost their clearing.
-  const uint64_t want = (expected_hits + expected_hits / 8) * KeptLists<Real>::hit_bytes();
+  // view lasts; sized at once for the frame before's lists): fresh pages
+  // cost their clearing.
+  const uint64_t want = expected_hits * KeptLists<Real>::hit_bytes();
   const uint64_t budget = std::min<uint64_t>(q_.info().max_alloc, q_.info().global_mem / 2);
   grow(store_, want <= budget ? want : 0);
   grow(next_store_, want <= budget ? want : 0);
