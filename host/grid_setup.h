@@ -14,6 +14,11 @@ namespace gridlight {
 struct FaceCounts {
   uint64_t slots = 0, internal = 0, external = 0, wall = 0, geometry = 0, none = 0;
   uint64_t existing() const { return internal + external + wall + geometry; }
+  FaceCounts& operator+=(const FaceCounts& o) {
+    slots += o.slots, internal += o.internal, external += o.external, wall += o.wall, geometry += o.geometry;
+    none += o.none;
+    return *this;
+  }
 };
 FaceCounts count_faces(const GlFace* faces, size_t n);
 

@@ -1,8 +1,6 @@
 #include "host/merge_lists.h"
 
 #include <algorithm>
-#include <iomanip>
-#include <sstream>
 #include <utility>
 
 #include "host/scan.h"
@@ -35,8 +33,8 @@ template <class Real>
 void MergedLists<Real>::grow(DeviceBuffer<uint8_t>& store, uint64_t bytes) {
   bytes = std::max<uint64_t>(bytes, KeptLists<Real>::hit_bytes());
   if (store.size() >= bytes) return;
-  const uint64_t budget = std::min<uint64_t>(q_.info().max_alloc, q_.info().global_mem / 2);
-  store.grow(q_, size_t(std::max(bytes, std::min(budget, bytes + bytes / 2))), "merged intersection lists");
+  store.grow(q_, size_t(std::max(bytes, std::min(list_budget(q_.info()), bytes + bytes / 2))),
+             "merged intersection lists");
 }
 
 template <class Real>
@@ -57,10 +55,10 @@ void MergedLists<Real>::clear(uint64_t expected_hits) {
   // Both stores are kept from frame to frame (grown, never shrunk while the
   // view lasts; sized at once for the frame before's lists): fresh pages
   // cost their clearing.
-  const uint64_t want = expected_hits * KeptLists<Real>::hit_bytes();
-  const uint64_t budget = std::min<uint64_t>(q_.info().max_alloc, q_.info().global_mem / 2);
-  grow(store_, want <= budget ? want : 0);
-  grow(next_store_, want <= budget ? want : 0);
+  const uint64_t hit = KeptLists<Real>::hit_bytes();
+  const uint64_t want = lists_fit(q_.info(), expected_hits, hit) ? expected_hits * hit : 0;
+  grow(store_, want);
+  grow(next_store_, want);
 }
 
 template <class Real>
@@ -71,28 +69,19 @@ void MergedLists<Real>::add(KeptLists<Real>& batch, const std::vector<cl_uint2>&
   run_1d(q_, add_counts_, samples_, 64, "add_counts");
   exclusive_scan(q_, next_counts_, next_offsets_, samples_);
   // The merged total: the last sample's offset and length.
-  uint32_t last[2] = {0, 0};
-  q_.runtime().count_enqueue("clEnqueueReadBuffer", "merged list lengths");
-  cl_check(q_.queue().enqueueReadBuffer(next_offsets_.buffer(), CL_TRUE, (samples_ - 1) * sizeof(uint32_t),
-                                        sizeof(uint32_t), &last[0]),
-           "clEnqueueReadBuffer", "merged list offsets");
-  q_.runtime().count_enqueue("clEnqueueReadBuffer", "merged list lengths");
-  cl_check(q_.queue().enqueueReadBuffer(next_counts_.buffer(), CL_TRUE, (samples_ - 1) * sizeof(uint32_t),
-                                        sizeof(uint32_t), &last[1]),
-           "clEnqueueReadBuffer", "merged list lengths");
-  const uint64_t total = uint64_t(last[0]) + last[1];
-  const uint64_t bytes = total * KeptLists<Real>::hit_bytes();
-  const uint64_t budget = std::min<uint64_t>(q_.info().max_alloc, q_.info().global_mem / 2);
-  if (total < total_ || total > 0xffffffffull || bytes > budget)
-  {
-    std::ostringstream m;
-    m << std::fixed << std::setprecision(1) << "too little device memory for the intersection lists of a render in "
-      << "batches: " << total << " crossings so far take " << double(bytes) / (1024 * 1024) << " MiB, more than the "
-      << double(budget) / (1024 * 1024) << " MiB they may take on " << q_.info().name
-      << " (a smaller image or fewer samples per pixel fit)";
-    throw DeviceError(m.str());
-  }
-  grow(next_store_, bytes);
+  auto last = [this](const DeviceBuffer<uint32_t>& b, const char* what) {
+    uint32_t v = 0;
+    q_.runtime().count_enqueue("clEnqueueReadBuffer", what);
+    cl_check(q_.queue().enqueueReadBuffer(b.buffer(), CL_TRUE, (samples_ - 1) * sizeof(uint32_t), sizeof(uint32_t), &v),
+             "clEnqueueReadBuffer", what);
+    return uint64_t(v);
+  };
+  const uint64_t total = last(next_offsets_, "merged list offsets") + last(next_counts_, "merged list lengths");
+  const uint64_t hit = KeptLists<Real>::hit_bytes();
+  // total < total_: the scan wrapped past 2^32.
+  if (total < total_ || !lists_fit(q_.info(), total, hit))
+    throw lists_too_large(q_.info(), "the merged intersection lists of a render in batches", total, hit);
+  grow(next_store_, total * hit);
   std::vector<cl_uint2> r = runs;
   if (r.empty()) r.push_back({{0, 0}});
   DeviceBuffer<cl_uint2> runs_buf(q_, r, "batch face runs", CL_MEM_READ_ONLY);

@@ -14,10 +14,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <iomanip>
 #include <limits>
 #include <memory>
-#include <sstream>
 
 #include "host/batches.h"
 #include "host/geometry_faces.h"
@@ -201,10 +199,10 @@ class RendererImpl : public RendererBase {
       batches_ = plan_batches(sources_, visible, limits_);
       if (batch_hits_.size() != batches_.size()) batch_hits_.clear();
     } else if (!nodes_uploaded_ || centre != centre_) {
-      std::vector<std::vector<double>> scalar;
-      for (const DataBlock& b : data_.blocks) scalar.push_back(b.scalar);
-      for (const SurfaceMesh& g : data_.geometry) scalar.emplace_back(g.x.size(), 0.0);  // geometry has none
-      transform_.upload(sources_, scalar, centre.data());
+      std::vector<NodePart> nodes;
+      for (size_t b = 0; b < sources_.size(); ++b)
+        nodes.push_back({sources_[b], scalar_of(b), 0, sources_[b]->nodes().count});
+      transform_.upload_parts(nodes, centre.data());
       centre_ = centre;
       nodes_uploaded_ = true;
     }
@@ -342,7 +340,7 @@ class RendererImpl : public RendererBase {
     if (batched_) {
       merged_.composite(tile_inputs());
       result.stats.batches = uint32_t(batches_.size());
-      result.stats.batch_slots = max_batch_slots_;
+      result.stats.batch_slots = largest_batch();
     } else {
       lists_.composite(tile_inputs());
     }
@@ -411,12 +409,7 @@ class RendererImpl : public RendererBase {
       auto part = [&](double f) { return 0.05 + 0.85 * (double(bi) + f) / double(n_batches); };
       auto t = Clock::now();
       build_batch(q_, sources_, blocks_, walls_, batch, count_kinds, &batch_);
-      if (count_kinds) {
-        kinds.internal += batch_.counts.internal;
-        kinds.external += batch_.counts.external;
-        kinds.wall += batch_.counts.wall;
-        kinds.geometry += batch_.counts.geometry;
-      }
+      if (count_kinds) kinds += batch_.counts;
       std::vector<NodePart> nodes;
       for (const BatchPart& p : batch.parts)
         nodes.push_back({sources_[p.source], scalar_of(p.source), p.node_first, p.node_count});
@@ -440,58 +433,13 @@ class RendererImpl : public RendererBase {
       q_.finish("task_order");
       st.t_task_order += ms_since(t);
 
-      // The batch's sorted lists. With the batch's size from the frame
-      // before: one pass storing them where an atomic cursor puts them (and
-      // again when they outgrew that); else lengths first, then the lists.
+      // The batch's sorted lists.
       t = Clock::now();
-      lists_.drop();
-      lists_.prepare();
       ProgressFn cancel_only = nullptr;
       if (progress) cancel_only = [&progress, &part](double) { return progress(part(0.5)); };
-      const uint64_t guess = bi < batch_hits_.size() ? batch_hits_[bi] : 0;
-      TileRun run;
-      uint64_t crossings = 0;
-      auto sum_stats = [&]() {
-        const std::vector<uint32_t> bt = tiles_.tile_stats();
-        crossings = 0;
-        for (size_t i = 0; i < n_tiles_; ++i) crossings += bt[2 * i];
-        return bt;
-      };
       std::vector<uint32_t> bt;
-      bool stored = false;
-      if (guess > 0) {
-        uint64_t cap = guess + guess / 8 + 4096;
-        if (lists_.allocate_store(cap)) {
-          run = tiles_.run(TilePass::StoreAllocated, tile_inputs(), cancel_only);
-          bt = sum_stats();
-          uint64_t taken = lists_.store_taken();
-          if (taken > cap) {  // they outgrew the guess: again, with room for all
-            cap = taken;
-            if (lists_.allocate_store(cap)) {
-              run = tiles_.run(TilePass::StoreAllocated, tile_inputs(), cancel_only);
-              bt = sum_stats();
-              taken = lists_.store_taken();
-            } else {
-              cap = 0;
-            }
-          }
-          stored = taken <= cap && taken >= crossings;  // fewer than the crossings: the cursor wrapped
-        }
-      }
-      if (!stored) {
-        run = tiles_.run(TilePass::CountOnly, tile_inputs(), cancel_only);
-        bt = sum_stats();
-        if (!lists_.allocate(crossings)) {
-          std::ostringstream m;
-          m << std::fixed << std::setprecision(1) << "too little device memory for the intersection lists of batch "
-            << bi + 1 << " of " << n_batches << ": " << crossings << " crossings take "
-            << double(crossings * KeptLists<Real>::hit_bytes()) / (1024 * 1024) << " MiB, more than the "
-            << double(lists_.budget()) / (1024 * 1024) << " MiB they may take on " << q_.info().name
-            << " (a smaller image or fewer samples per pixel fit)";
-          throw DeviceError(m.str());
-        }
-        tiles_.run(TilePass::StoreLists, tile_inputs(), cancel_only);
-      }
+      uint64_t crossings = 0;
+      const TileRun run = store_batch_lists(bi, n_batches, cancel_only, &bt, &crossings);
       if (batch_hits_.size() <= bi) batch_hits_.resize(bi + 1, 0);
       batch_hits_[bi] = std::max<uint64_t>(crossings, 1);
       st.tiles_rerendered += run.tiles_rerendered;
@@ -500,8 +448,7 @@ class RendererImpl : public RendererBase {
       const std::vector<uint32_t> bw = tiles_.group_work();
       for (size_t i = 0; i < n_tiles_; ++i) {
         counts[i] += bc[i];
-        tstats[2 * i] += bt[2 * i];
-        tstats[2 * i + 1] = std::max(tstats[2 * i + 1], bt[2 * i + 1]);
+        tstats[2 * i] += bt[2 * i];  // crossings add up; non-empty samples do not (the merged lists say)
       }
       work.resize(std::max(work.size(), bw.size()), 0);
       for (size_t g = 0; g < bw.size(); ++g) work[g] += bw[g];
@@ -524,20 +471,59 @@ class RendererImpl : public RendererBase {
     t_merge += ms_since(t);
     st.faces_culled = st.faces_total - std::min(st.faces_total, st.faces_in_image);
     st.batches = uint32_t(n_batches);
-    for (const Batch& b : batches_) st.batch_slots = std::max(st.batch_slots, b.slots);
+    st.batch_slots = largest_batch();
     st.t_merge = t_merge;
     st.two_phase = st.lists_kept = true;
     st.list_bytes = merged_.intersections() * KeptLists<Real>::hit_bytes();
     st.budget_bytes = lists_.budget();
-    frame_stats(result, counts, tstats, work);
-    // Crossings add up over batches; a sample's list is non-empty when any batch's is.
-    const uint64_t nonempty = merged_.nonempty_samples();
-    st.depth_complexity = nonempty ? double(st.intersections) / double(nonempty) : 0;
+    frame_stats(result, counts, tstats, work, merged_.nonempty_samples());
     st.t_total = ms_since(t_start);
     report(progress, 1.0);
     return result;
   }
 
+  uint64_t largest_batch() const {
+    uint64_t most = 0;
+    for (const Batch& b : batches_) most = std::max(most, b.slots);
+    return most;
+  }
+
+  // Batch bi's sorted per-sample lists into lists_. With its crossings in the
+  // frame before: one StoreAllocated pass into a store of that size and an
+  // eighth more, once more with what it took when they outgrew it; else, or
+  // when that fails, CountOnly, allocate by scan, StoreLists. Returns the
+  // run that counted, its per-tile statistics and crossings.
+  TileRun store_batch_lists(size_t bi, size_t n_batches, const ProgressFn& cancel_only, std::vector<uint32_t>* tstats,
+                            uint64_t* crossings) {
+    lists_.drop();
+    lists_.prepare();
+    auto pass = [&](TilePass p) {
+      const TileRun run = tiles_.run(p, tile_inputs(), cancel_only);
+      *tstats = tiles_.tile_stats();
+      *crossings = 0;
+      for (size_t i = 0; i < n_tiles_; ++i) *crossings += (*tstats)[2 * i];
+      return run;
+    };
+    const uint64_t guess = bi < batch_hits_.size() ? batch_hits_[bi] : 0;
+    uint64_t cap = guess + guess / 8 + 4096;
+    for (int attempt = 0; guess > 0 && attempt < 2 && lists_.allocate_store(cap); ++attempt) {
+      const TileRun run = pass(TilePass::StoreAllocated);
+      const uint64_t taken = lists_.store_taken();
+      if (taken < *crossings) break;  // the 32-bit cursor wrapped
+      if (taken <= cap) return run;
+      cap = taken;  // they outgrew the guess: again, with room for all
+    }
+    const TileRun run = pass(TilePass::CountOnly);
+    if (!lists_.allocate(*crossings))
+      throw lists_too_large(q_.info(),
+                            "the intersection lists of batch " + std::to_string(bi + 1) + " of " +
+                                std::to_string(n_batches),
+                            *crossings, KeptLists<Real>::hit_bytes());
+    tiles_.run(TilePass::StoreLists, tile_inputs(), cancel_only);
+    return run;
+  }
+
+  // Source `source`'s scalar, one value per node (geometry has none: zeros).
   const double* scalar_of(size_t source) {
     if (source < data_.blocks.size()) return data_.blocks[source].scalar.data();
     const size_t g = source - data_.blocks.size();
@@ -658,20 +644,21 @@ class RendererImpl : public RendererBase {
 
   // SPEC 8 measures from the frame's per-tile and per-worker counters.
   void frame_stats(RenderResult& result) {
-    frame_stats(result, sort_->counts().download(q_, "tile face counts"), tiles_.tile_stats(), tiles_.group_work());
+    const std::vector<uint32_t> tstats = tiles_.tile_stats();
+    uint64_t nonempty = 0;
+    for (size_t i = 0; i < n_tiles_; ++i) nonempty += tstats[2 * i + 1];
+    frame_stats(result, sort_->counts().download(q_, "tile face counts"), tstats, tiles_.group_work(), nonempty);
   }
-  // From per tile its face count and (crossings, non-empty samples), per
-  // work-group its face references.
+  // From per tile its face count and crossings (tstats[2 i]), per work-group
+  // its face references, and the samples with a non-empty list.
   void frame_stats(RenderResult& result, const std::vector<uint32_t>& counts, const std::vector<uint32_t>& tstats,
-                   const std::vector<uint32_t>& work) {
+                   const std::vector<uint32_t>& work, uint64_t nonempty_samples) {
     RenderStats& st = result.stats;
     st.tiles = n_tiles_;
-    uint64_t nonempty_samples = 0;
     for (size_t i = 0; i < n_tiles_; ++i) {
       st.largest_task = std::max<uint64_t>(st.largest_task, counts[i]);
       st.tiles_nonempty += counts[i] > 0;
       st.intersections += tstats[2 * i];
-      nonempty_samples += tstats[2 * i + 1];
       size_t bin = 0;
       for (uint32_t c = counts[i]; c > 0; c >>= 1) ++bin;
       if (st.tile_cost_histogram.size() <= bin) st.tile_cost_histogram.resize(bin + 1, 0);

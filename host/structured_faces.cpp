@@ -88,6 +88,9 @@ void StructuredSource::mark_wall_part(const WallSpec& ws, const std::string&, ui
       if (has[c] && (n[c] < (*range[c])[0] || n[c] > (*range[c])[1])) return false;
     return true;
   };
+  const SlotRun& run = runs[size_t(a)];  // the part's faces of the surface's family
+  uint64_t at = 0;                        // and where that run starts in the part
+  for (int r = 0; r < a; ++r) at += runs[size_t(r)].count;
   int idx[3];
   idx[a] = ws.surface.substr(1) == "max" ? dims[a] - 1 : 0;
   for (idx[q] = 0; idx[q] < e[q]; ++idx[q])
@@ -95,11 +98,8 @@ void StructuredSource::mark_wall_part(const WallSpec& ws, const std::string&, ui
       int far[3] = {idx[0], idx[1], idx[2]};
       far[p] += 1;
       far[q] += 1;
-      // The face's place in the part, if it is there: its family's run.
+      // The face's place in the part, if it is there: in its family's run.
       const uint64_t slot = uint64_t(gl_face_slot(a, idx[0], idx[1], idx[2], b.ni, b.nj, b.nk));
-      uint64_t at = 0;
-      for (int r = 0; r < a; ++r) at += runs[size_t(r)].count;
-      const SlotRun& run = runs[size_t(a)];
       if (slot < run.first || slot >= run.first + run.count) continue;
       GlFace& f = faces[size_t(at + slot - run.first)];
       // A face is a wall when all its nodes lie inside the ranges: its

@@ -3,14 +3,6 @@
 namespace gridlight {
 
 template <class Real>
-void NodeTransform<Real>::upload(const std::vector<const FaceSource*>& sources,
-                                 const std::vector<std::vector<double>>& scalar, const double centre[3]) {
-  std::vector<NodePart> parts;
-  for (size_t b = 0; b < sources.size(); ++b) parts.push_back({sources[b], scalar[b].data(), 0, sources[b]->nodes().count});
-  upload_parts(parts, centre);
-}
-
-template <class Real>
 void NodeTransform<Real>::upload_parts(const std::vector<NodePart>& parts, const double centre[3]) {
   uint64_t total = 0;
   for (const NodePart& p : parts) total += p.count;

@@ -23,12 +23,9 @@ template <class Real>
 class NodeTransform {
  public:
   explicit NodeTransform(ClQueue& q) : q_(q) {}
-  // (x - centre, y - centre, z - centre, scalar) per node, blocks in order;
-  // scalar[b] holds one value per node of block b.
-  void upload(const std::vector<const FaceSource*>& sources, const std::vector<std::vector<double>>& scalar,
-              const double centre[3]);
-  // The same for parts of blocks, one after another (a batch); the output
-  // buffer only grows, so batches after the largest allocate nothing.
+  // (x - centre, y - centre, z - centre, scalar) per node of the parts, one
+  // after another (every block, or a batch's parts); the buffers only grow,
+  // so batches after the largest allocate nothing.
   void upload_parts(const std::vector<NodePart>& parts, const double centre[3]);
   // -DGL_PERSPECTIVE and/or -DGL_DOUBLE.
   void set_geometry(const std::string& geometry_options);

@@ -1,11 +1,28 @@
 #include "host/two_phase.h"
 
 #include <algorithm>
+#include <iomanip>
+#include <sstream>
 
 #include "host/scan.h"
 #include "host/shared_types.h"
 
 namespace gridlight {
+
+uint64_t list_budget(const DeviceInfo& info) { return std::min<uint64_t>(info.max_alloc, info.global_mem / 2); }
+
+bool lists_fit(const DeviceInfo& info, uint64_t hits, uint64_t hit_bytes) {
+  return hits <= 0xffffffffull && hits * hit_bytes <= list_budget(info);
+}
+
+DeviceError lists_too_large(const DeviceInfo& info, const std::string& what, uint64_t hits, uint64_t hit_bytes) {
+  std::ostringstream m;
+  m << std::fixed << std::setprecision(1) << "too little device memory for " << what << ": " << hits
+    << " crossings take " << double(hits * hit_bytes) / (1024 * 1024) << " MiB, more than the "
+    << double(list_budget(info)) / (1024 * 1024) << " MiB they may take on " << info.name
+    << " (a smaller image or fewer samples per pixel fit)";
+  return DeviceError(m.str());
+}
 
 template <class Real>
 uint64_t KeptLists<Real>::hit_bytes() {
@@ -36,15 +53,10 @@ void KeptLists<Real>::prepare() {
 }
 
 template <class Real>
-uint64_t KeptLists<Real>::budget() const {
-  return std::min<uint64_t>(q_.info().max_alloc, q_.info().global_mem / 2);
-}
-
-template <class Real>
 bool KeptLists<Real>::allocate(uint64_t intersections) {
   kept_ = false;
   const uint64_t bytes = intersections * hit_bytes();
-  if (intersections > 0xffffffffull || bytes > budget()) return false;
+  if (!lists_fit(q_.info(), intersections, hit_bytes())) return false;
   exclusive_scan(q_, counts_, offsets_, samples_);
   // Grown, never shrunk while the view lasts: a render in batches stores
   // every batch's lists in it, and fresh pages cost their clearing.
@@ -56,9 +68,8 @@ template <class Real>
 bool KeptLists<Real>::allocate_store(uint64_t hits) {
   kept_ = false;
   hits = std::max<uint64_t>(hits, 1);
-  const uint64_t bytes = hits * hit_bytes();
-  if (hits > 0xffffffffull || bytes > budget()) return false;
-  store_.grow(q_, size_t(bytes), "kept intersection lists");
+  if (!lists_fit(q_.info(), hits, hit_bytes())) return false;
+  store_.grow(q_, size_t(hits * hit_bytes()), "kept intersection lists");
   if (cursor_.size() != 2) cursor_ = DeviceBuffer<uint32_t>(q_, 2, "list store cursor");
   cursor_.upload(q_, {0u, uint32_t(hits)}, "list store cursor");
   return true;

@@ -10,6 +10,16 @@
 
 namespace gridlight {
 
+// What every sample's kept or merged lists may take on a device: half its
+// memory, in one buffer.
+uint64_t list_budget(const DeviceInfo& info);
+// Whether `hits` list entries of `hit_bytes` each fit list_budget (and the
+// 32-bit list offsets).
+bool lists_fit(const DeviceInfo& info, uint64_t hits, uint64_t hit_bytes);
+// The DeviceError of lists that do not fit: `what` ("the intersection lists
+// of ..."), their crossings and size.
+DeviceError lists_too_large(const DeviceInfo& info, const std::string& what, uint64_t hits, uint64_t hit_bytes);
+
 template <class Real>
 class KeptLists {
  public:
@@ -17,7 +27,7 @@ class KeptLists {
   // For a view of `samples` samples; kernels for its options. Drops kept lists.
   void set_view(size_t samples, int spp_side, const std::string& geometry_options);
   // Lists are kept only when they fit half the device memory, at most one buffer.
-  uint64_t budget() const;
+  uint64_t budget() const { return list_budget(q_.info()); }
   bool kept() const { return kept_; }
   void drop() { kept_ = false; }
 
