@@ -647,24 +647,33 @@ TEST(CliFaults, AnEnqueueFailingMidFrameIsADeviceErrorAndWritesNothing) {
   EXPECT_EQ(bad.code, 2) << bad.describe();
 }
 
-// Issue 11: GRIDLIGHT_DEVICE_MEMORY_MB too small for the whole image: the
-// render goes in bands, says so in its statistics, and writes the same
-// EXR (Z and N included) byte for byte as an uncapped render.
-TEST(CliFaults, ACappedDeviceRendersInBandsTheSameFile) {
-  const std::string dir = temp_dir();
-  const std::vector<std::string> common = {"render", "demo", "--aux", "--set", "image.width=512", "--set",
-                                           "image.height=384", "-q"};
+// The demo at width x height with --aux, uncapped and under
+// GRIDLIGHT_DEVICE_MEMORY_MB=cap_mib: the two EXRs must be byte-identical.
+// Returns the statistics of both, uncapped first.
+static std::pair<nlohmann::json, nlohmann::json> render_capped_and_whole(const std::string& dir, int width,
+                                                                         int height, int cap_mib) {
+  const std::vector<std::string> common = {"render", "demo", "--aux", "--set", "image.width=" + std::to_string(width),
+                                           "--set", "image.height=" + std::to_string(height), "-q"};
   std::vector<std::string> whole = common, capped = common;
   whole.insert(whole.end(), {"-o", dir + "/whole.exr", "--stats-json", dir + "/whole.json"});
   capped.insert(capped.end(), {"-o", dir + "/capped.exr", "--stats-json", dir + "/capped.json"});
   CliResult a = run_gridlight(whole);
-  CliResult b = run_gridlight(capped, {"GRIDLIGHT_DEVICE_MEMORY_MB=4"});
-  ASSERT_EQ(a.code, 0) << a.describe();
-  ASSERT_EQ(b.code, 0) << b.describe();
+  CliResult b = run_gridlight(capped, {"GRIDLIGHT_DEVICE_MEMORY_MB=" + std::to_string(cap_mib)});
+  EXPECT_EQ(a.code, 0) << a.describe();
+  EXPECT_EQ(b.code, 0) << b.describe();
+  if (a.code != 0 || b.code != 0) return {};
   EXPECT_EQ(read_file(dir + "/whole.exr"), read_file(dir + "/capped.exr"));
-  const auto stats = nlohmann::json::parse(read_file(dir + "/capped.json"));
-  EXPECT_GT(stats["bands"].get<int>(), 1) << stats.dump();
-  EXPECT_EQ(nlohmann::json::parse(read_file(dir + "/whole.json"))["bands"], 1);
+  return {nlohmann::json::parse(read_file(dir + "/whole.json")), nlohmann::json::parse(read_file(dir + "/capped.json"))};
+}
+
+// Issue 11: GRIDLIGHT_DEVICE_MEMORY_MB too small for the whole image: the
+// render goes in bands, says so in its statistics, and writes the same
+// EXR (Z and N included) byte for byte as an uncapped render.
+TEST(CliFaults, ACappedDeviceRendersInBandsTheSameFile) {
+  const auto [whole, capped] = render_capped_and_whole(temp_dir(), 512, 384, 4);
+  ASSERT_FALSE(capped.is_null());
+  EXPECT_GT(capped["bands"].get<int>(), 1) << capped.dump();
+  EXPECT_EQ(whole["bands"], 1);
 }
 
 // Issue 12: GRIDLIGHT_DEVICE_MEMORY_MB too small for the whole grid: the
@@ -674,20 +683,11 @@ TEST(CliFaults, ACappedDeviceRendersInBandsTheSameFile) {
 // (exit 3), no file.
 TEST(CliFaults, ACappedDeviceRendersAGridInBatchesTheSameFile) {
   const std::string dir = temp_dir();
-  const std::vector<std::string> common = {"render", "demo", "--aux", "--set", "image.width=64", "--set",
-                                           "image.height=48", "-q"};
-  std::vector<std::string> whole = common, capped = common;
-  whole.insert(whole.end(), {"-o", dir + "/whole.exr", "--stats-json", dir + "/whole.json"});
-  capped.insert(capped.end(), {"-o", dir + "/capped.exr", "--stats-json", dir + "/capped.json"});
-  CliResult a = run_gridlight(whole);
-  CliResult b = run_gridlight(capped, {"GRIDLIGHT_DEVICE_MEMORY_MB=3"});
-  ASSERT_EQ(a.code, 0) << a.describe();
-  ASSERT_EQ(b.code, 0) << b.describe();
-  EXPECT_EQ(read_file(dir + "/whole.exr"), read_file(dir + "/capped.exr"));
-  const auto stats = nlohmann::json::parse(read_file(dir + "/capped.json"));
-  EXPECT_GT(stats["batches"].get<int>(), 1) << stats.dump();
-  EXPECT_EQ(stats["bands"].get<int>(), 1) << stats.dump();
-  EXPECT_EQ(nlohmann::json::parse(read_file(dir + "/whole.json"))["batches"], 1);
+  const auto [whole, capped] = render_capped_and_whole(dir, 64, 48, 3);
+  ASSERT_FALSE(capped.is_null());
+  EXPECT_GT(capped["batches"].get<int>(), 1) << capped.dump();
+  EXPECT_EQ(capped["bands"].get<int>(), 1) << capped.dump();
+  EXPECT_EQ(whole["batches"], 1);
   CliResult c = run_gridlight({"render", "demo", "--set", "image.width=256", "--set", "image.height=192", "-q", "-o",
                                dir + "/big.exr"},
                               {"GRIDLIGHT_DEVICE_MEMORY_MB=2"});
