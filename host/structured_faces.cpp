@@ -61,7 +61,7 @@ void StructuredSource::build_part(ClQueue& q, DeviceBuffer<GlFace>& faces, const
   b.k1 = int(l1);
   cl::Kernel k = q.runtime().kernel("structured_faces", "structured_faces");
   set_args(k, "structured_faces", b, live_buf, cl_ulong(plane * p0), faces);
-  run_1d(q, k, size_t(part_slots(l0, l1)), 0, "structured_faces");
+  run_1d(q, k, size_t(gl_slab_runs(b)), 0, "structured_faces");
   q.finish("structured_faces");  // live_buf goes out of scope
 }
 

@@ -16,52 +16,58 @@ GL_SHARED int cell_live(__global const uchar* live, const long live_first, int n
          live[n0 + di + dk] & live[n0 + dj + dk] & live[n0 + di + dj + dk];
 }
 
-/* One work-item per face slot of the block or slab b (its i-, j- and k-face
-   runs, structured.h). live: one flag per node of the block from block-local
-   node live_first on (a slab's: the planes k0 - 1 .. k1 + 1 that exist). */
+/* One work-item per run of up to GL_FACE_RUN face slots along i of the block
+   or slab b (its i-, j- and k-face runs, structured.h): launched with
+   gl_slab_runs(b) work-items. live: one flag per node of the
+   block from block-local node live_first on (a slab's: the planes
+   k0 - 1 .. k1 + 1 that exist). */
 __kernel void structured_faces(const GlBlock b, __global const uchar* live, const ulong live_first,
                                __global GlFace* faces) {
   const int ni = b.ni, nj = b.nj, nk = b.nk;
-  const long f = get_global_id(0);
-  const long ni_slots = gl_slab_family_slots(GL_FAMILY_I, ni, nj, nk, b.k0, b.k1);
-  const long nj_slots = gl_slab_family_slots(GL_FAMILY_J, ni, nj, nk, b.k0, b.k1);
-  if (f >= gl_slab_slots(ni, nj, nk, b.k0, b.k1)) return;
-
-  const int family = f < ni_slots ? GL_FAMILY_I : f < ni_slots + nj_slots ? GL_FAMILY_J : GL_FAMILY_K;
-  const long run_first = family == GL_FAMILY_I ? 0 : family == GL_FAMILY_J ? ni_slots : ni_slots + nj_slots;
-  const long local_index = gl_slab_family_first(family, ni, nj, nk, b.k0) - gl_family_first(family, ni, nj, nk) +
-                           (f - run_first);
-  const long ei = gl_family_extent(family, 0, ni, nj, nk), ej = gl_family_extent(family, 1, ni, nj, nk);
-  const int i = (int)(local_index % ei);
-  const int j = (int)((local_index / ei) % ej);
-  const int k = (int)(local_index / (ei * ej));
-
-  /* The two in-plane axes, in (i, j, k) order, and the cells on each side. */
-  int du0, du1; /* node index steps along the two in-plane axes */
-  int lo_live, hi_live;
-  const int si = 1, sj = ni, sk = ni * nj;
-  if (family == GL_FAMILY_I) {
-    du0 = sj; du1 = sk;
-    lo_live = cell_live(live, (long)live_first, ni, nj, nk, i - 1, j, k);
-  } else if (family == GL_FAMILY_J) {
-    du0 = si; du1 = sk;
-    lo_live = cell_live(live, (long)live_first, ni, nj, nk, i, j - 1, k);
-  } else {
-    du0 = si; du1 = sj;
-    lo_live = cell_live(live, (long)live_first, ni, nj, nk, i, j, k - 1);
+  long r = get_global_id(0);
+  int family = GL_FAMILY_I;
+  long run_first = 0; /* the family's first slot in the slab */
+  for (; family < GL_FAMILY_K; ++family) {
+    const long runs = gl_family_runs(family, b);
+    if (r < runs) break;
+    r -= runs;
+    run_first += gl_slab_family_slots(family, ni, nj, nk, b.k0, b.k1);
   }
-  hi_live = cell_live(live, (long)live_first, ni, nj, nk, i, j, k);
-  const gl_u32 n0 = b.node_offset + (gl_u32)(i + ni * (j + nj * k));
-  GlFace out;
-  /* Cyclic order around the quad; its lowest node (n0) comes first. */
-  out.v[0] = n0;
-  out.v[1] = n0 + (gl_u32)du0;
-  out.v[2] = n0 + (gl_u32)(du0 + du1);
-  out.v[3] = n0 + (gl_u32)du1;
-  out.block = b.block;
-  const int nlive = lo_live + hi_live;
-  out.kind = nlive == 2 ? GL_FACE_INTERNAL : nlive == 1 ? GL_FACE_EXTERNAL : GL_FACE_NONE;
-  faces[b.face_offset + f] = out;
+  if (family == GL_FAMILY_K && r >= gl_family_runs(GL_FAMILY_K, b)) return;
+  const int ei = (int)gl_family_extent(family, 0, ni, nj, nk), ej = (int)gl_family_extent(family, 1, ni, nj, nk);
+  const int per_row = (ei + GL_FACE_RUN - 1) / GL_FACE_RUN;
+  const long row = r / per_row; /* row of the slab's family: (j, k - k0) */
+  const int i0 = (int)(r - row * per_row) * GL_FACE_RUN;
+  const int j = (int)(row % ej);
+  const int k = b.k0 + (int)(row / ej);
+  const int i1 = min(i0 + GL_FACE_RUN, ei);
+  const long slot0 = (long)b.face_offset + run_first + row * ei;
+
+  /* The two in-plane axes, in (i, j, k) order (node index steps), and the
+     cells on each side: the low cell steps back along the family's axis. */
+  const int si = 1, sj = ni, sk = ni * nj;
+  const int du0 = family == GL_FAMILY_I ? sj : si;
+  const int du1 = family == GL_FAMILY_K ? sj : sk;
+  const int li = family == GL_FAMILY_I, lj = family == GL_FAMILY_J, lk = family == GL_FAMILY_K;
+  const long live0 = (long)live_first;
+  /* i-faces: face i's low cell is face i - 1's high cell */
+  int prev_hi = li ? cell_live(live, live0, ni, nj, nk, i0 - 1, j, k) : 0;
+  for (int i = i0; i < i1; ++i) {
+    const int hi_live = cell_live(live, live0, ni, nj, nk, i, j, k);
+    const int lo_live = li ? prev_hi : cell_live(live, live0, ni, nj, nk, i, j - lj, k - lk);
+    prev_hi = hi_live;
+    const gl_u32 n0 = b.node_offset + (gl_u32)(i + ni * (j + nj * k));
+    GlFace out;
+    /* Cyclic order around the quad; its lowest node (n0) comes first. */
+    out.v[0] = n0;
+    out.v[1] = n0 + (gl_u32)du0;
+    out.v[2] = n0 + (gl_u32)(du0 + du1);
+    out.v[3] = n0 + (gl_u32)du1;
+    out.block = b.block;
+    const int nlive = lo_live + hi_live;
+    out.kind = nlive == 2 ? GL_FACE_INTERNAL : nlive == 1 ? GL_FACE_EXTERNAL : GL_FACE_NONE;
+    faces[slot0 + i] = out;
+  }
 }
 
 /* Face kinds counted on the device (a batch's statistics, host/batches.cpp):

@@ -71,4 +71,21 @@ GL_SHARED gl_i64 gl_slab_slots(const int ni, const int nj, const int nk, const i
          gl_slab_family_slots(GL_FAMILY_K, ni, nj, nk, k0, k1);
 }
 
+/* Faces one work-item of structured_faces sets up: a run along i of one
+   row (family, j, k), so the index arithmetic (divisions) comes once per run
+   and each cell's live flag is read once where two faces share the cell. */
+#define GL_FACE_RUN 32
+
+/* Runs of family `family` in slab b: ceil(ei / GL_FACE_RUN) per row. */
+GL_SHARED gl_i64 gl_family_runs(const int family, const GlBlock b) {
+  const gl_i64 ei = gl_family_extent(family, 0, b.ni, b.nj, b.nk);
+  const gl_i64 rows = gl_slab_family_slots(family, b.ni, b.nj, b.nk, b.k0, b.k1) / ei;
+  return rows * ((ei + GL_FACE_RUN - 1) / GL_FACE_RUN);
+}
+
+/* Work-items of structured_faces for slab b: its runs of all families. */
+GL_SHARED gl_i64 gl_slab_runs(const GlBlock b) {
+  return gl_family_runs(GL_FAMILY_I, b) + gl_family_runs(GL_FAMILY_J, b) + gl_family_runs(GL_FAMILY_K, b);
+}
+
 #endif
