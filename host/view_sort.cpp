@@ -49,7 +49,7 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
   for (const BlockRange& b : blocks) {
     set_args(count_, "view_sort_count", faces, cl_uint(b.face_first), cl_uint(b.face_count), nodes, fr, rects_,
              counts_, stats_, depth_lo, depth_scale, cl_uint(kDepthBins), bins_, bin_counts_, areas_);
-    run_1d(q_, count_, b.face_count, 128, "view_sort_count");
+    run_1d(q_, count_, (size_t(b.face_count) + GL_COUNT_CHUNK - 1) / GL_COUNT_CHUNK, 128, "view_sort_count");
   }
   q_.finish("view_sort_count");
   r.t_count = ms_since(t);

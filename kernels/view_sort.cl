@@ -8,43 +8,55 @@
 #include "shared/real.h"
 #include "shared/view.h"
 
+/* The helpers below are scalar and their loops have fixed trip counts
+   (unrolled): the count pass calls them in a loop over a chunk of faces that
+   vectorizes only so (no vector types, no branches that cannot become
+   selects). */
+
 /* A face's four nodes as the count pass needs them, read once: image-plane
    position (perspective: projected), list depth (orthographic: from the
    centre plane; perspective: -camera z), and whether its projection is
    unbounded (a node on or across the eye plane, or not finite). */
 typedef struct {
-  real2 p[4];
+  real x[4], y[4];
   real depth[4];
   int whole;    /* its box is the whole image */
   int in_front; /* every node in front of the eye (always, orthographic) */
 } FaceScreen;
 
-GL_INLINE FaceScreen face_screen(const GlFace f, __global const real* nodes, const GlFrame fr) {
+/* An inclusive rectangle of sample (or tile) indices; empty when x0 > x1. */
+typedef struct {
+  int x0, y0, x1, y1;
+} IndexRect;
+
+GL_INLINE FaceScreen face_screen(const uint v[4], __global const real* nodes, const GlFrame fr) {
   FaceScreen s;
   s.whole = 0;
 #ifdef GL_PERSPECTIVE
   int front = 0, back = 0;
 #endif
+#pragma unroll
   for (int c = 0; c < 4; ++c) {
-    const uint n = f.v[c];
+    const uint n = v[c];
     real X = nodes[4 * n], Y = nodes[4 * n + 1];
     const real z = nodes[4 * n + 2];
 #ifdef GL_PERSPECTIVE
-    if (z < 0) ++front;
-    else if (z > 0) ++back;
-    else s.whole = 1;
+    front += z < 0;
+    back += z > 0;
+    s.whole |= !(z < 0) & !(z > 0); /* on the eye plane, or not a number */
     X = gl_project_x(X, z, fr);
     Y = gl_project_y(Y, z, fr);
-    if (!isfinite(X) || !isfinite(Y)) s.whole = 1;
+    s.whole |= !isfinite(X) | !isfinite(Y);
     s.depth[c] = -z;
 #else
     s.depth[c] = z;
 #endif
-    s.p[c] = (real2)(X, Y);
+    s.x[c] = X;
+    s.y[c] = Y;
   }
 #ifdef GL_PERSPECTIVE
   /* Straddling the eye plane: its projection is unbounded. */
-  if (front && back) s.whole = 1;
+  s.whole |= front > 0 && back > 0;
   s.in_front = front == 4;
 #else
   s.in_front = 1;
@@ -53,66 +65,87 @@ GL_INLINE FaceScreen face_screen(const GlFace f, __global const real* nodes, con
 }
 
 /* Sample-index rectangle of a face, inclusive, or empty (x0 > x1). */
-GL_INLINE int4 face_sample_rect(const FaceScreen* s, const GlFrame fr) {
+GL_INLINE IndexRect face_sample_rect(const FaceScreen* s, const GlFrame fr) {
   real xmin = REAL_MAX, xmax = -REAL_MAX, ymin = REAL_MAX, ymax = -REAL_MAX;
+#pragma unroll
   for (int c = 0; c < 4; ++c) {
-    xmin = fmin(xmin, s->p[c].x);
-    xmax = fmax(xmax, s->p[c].x);
-    ymin = fmin(ymin, s->p[c].y);
-    ymax = fmax(ymax, s->p[c].y);
+    xmin = fmin(xmin, s->x[c]);
+    xmax = fmax(xmax, s->x[c]);
+    ymin = fmin(ymin, s->y[c]);
+    ymax = fmax(ymax, s->y[c]);
   }
   const int q = fr.spp_side;
   const int sw = fr.width * q, sh = fr.height * q;
-  if (s->whole) return (int4)(0, 0, sw - 1, sh - 1);
   real fx0, fx1, fy0, fy1;
   gl_sample_box(xmin, xmax, ymin, ymax, q, fr, &fx0, &fx1, &fy0, &fy1);
-  if (fx1 < 0 || fy1 < 0 || fx0 > sw - 1 || fy0 > sh - 1 || fx0 > fx1 || fy0 > fy1) return (int4)(1, 1, 0, 0);
-  return (int4)((int)fmax(fx0, (real)0), (int)fmax(fy0, (real)0), (int)fmin(fx1, (real)(sw - 1)),
-                (int)fmin(fy1, (real)(sh - 1)));
+  const int empty = fx1 < 0 | fy1 < 0 | fx0 > sw - 1 | fy0 > sh - 1 | fx0 > fx1 | fy0 > fy1;
+  IndexRect r;
+  r.x0 = (int)fmax(fx0, (real)0);
+  r.y0 = (int)fmax(fy0, (real)0);
+  r.x1 = (int)fmin(fx1, (real)(sw - 1));
+  r.y1 = (int)fmin(fy1, (real)(sh - 1));
+  r.x0 = s->whole ? 0 : empty ? 1 : r.x0;
+  r.y0 = s->whole ? 0 : empty ? 1 : r.y0;
+  r.x1 = s->whole ? sw - 1 : empty ? 0 : r.x1;
+  r.y1 = s->whole ? sh - 1 : empty ? 0 : r.y1;
+  return r;
 }
 
-/* Whether sample point (px, py) may lie in triangle a, b, c (image-plane
-   pixels): a conservative test, which keeps every point within a small
-   tolerance of an edge, so the renderer's exact test (SPEC 5, other
-   arithmetic) never finds a crossing in a face culled here. */
-GL_INLINE int maybe_inside(const real2 a, const real2 b, const real2 c, const real px, const real py, const real slack) {
-  const real2 P[3] = {a, b, c};
+/* One edge p0 -> p1 of the conservative inside test below: clears *pos or
+   *neg when sample point (px, py) lies clearly on that side's outside. */
+GL_INLINE void edge_side(const real p0x, const real p0y, const real p1x, const real p1y, const real px,
+                         const real py, const real slack, int* pos, int* neg) {
+  const real dx = p1x - p0x, dy = p1y - p0y, qx = px - p0x, qy = py - p0y;
+  const real e = dx * qy - dy * qx;
+  /* |q| + |d| bounds the offset from either end of the edge, where the
+     renderer may evaluate it from */
+  const real ld = fabs(dx) + fabs(dy);
+  const real tol = (real)1e-4 * ld * (fabs(qx) + fabs(qy) + ld + slack) + slack * ld;
+  *pos &= e >= -tol;
+  *neg &= e <= tol;
+}
+
+/* Whether sample point (px, py) may lie in triangle a, b, c of the face's
+   nodes (image-plane pixels): a conservative test, which keeps every point
+   within a small tolerance of an edge, so the renderer's exact test
+   (SPEC 5, other arithmetic) never finds a crossing in a face culled here. */
+GL_INLINE int maybe_inside(const FaceScreen* s, const int a, const int b, const int c, const real px, const real py,
+                           const real slack) {
   int pos = 1, neg = 1;
-  for (int k = 0; k < 3; ++k) {
-    const real2 p0 = P[k], p1 = P[k == 2 ? 0 : k + 1];
-    const real dx = p1.x - p0.x, dy = p1.y - p0.y, qx = px - p0.x, qy = py - p0.y;
-    const real e = dx * qy - dy * qx;
-    /* |q| + |d| bounds the offset from either end of the edge, where the
-       renderer may evaluate it from */
-    const real ld = fabs(dx) + fabs(dy);
-    const real tol = (real)1e-4 * ld * (fabs(qx) + fabs(qy) + ld + slack) + slack * ld;
-    pos = pos && e >= -tol;
-    neg = neg && e <= tol;
-  }
-  return pos || neg;
+  edge_side(s->x[a], s->y[a], s->x[b], s->y[b], px, py, slack, &pos, &neg);
+  edge_side(s->x[b], s->y[b], s->x[c], s->y[c], px, py, slack, &pos, &neg);
+  edge_side(s->x[c], s->y[c], s->x[a], s->y[a], px, py, slack, &pos, &neg);
+  return pos | neg;
 }
 
 /* Whether a face with sample rectangle r may cover a sample: always when r
    holds more than GL_EXACT_CULL_SAMPLES samples, or the face's projection
    is unbounded or not wholly in front of the eye; otherwise if one of them
-   may lie in one of its two triangles (v0 v1 v2, v0 v2 v3). */
-GL_INLINE int face_may_cover(const FaceScreen* s, const GlFrame fr, const int4 r) {
+   may lie in one of its two triangles (v0 v1 v2, v0 v2 v3). The samples are
+   walked in a fixed number of steps. */
+GL_INLINE int face_may_cover(const FaceScreen* s, const GlFrame fr, const IndexRect r) {
   const int q = fr.spp_side;
-  if ((r.z - r.x + 1) * (r.w - r.y + 1) > GL_EXACT_CULL_SAMPLES || s->whole || !s->in_front) return 1;
+  const int w = r.x1 - r.x0 + 1, area = w * (r.y1 - r.y0 + 1);
+  const int exact = r.x0 <= r.x1 & area <= GL_EXACT_CULL_SAMPLES & !s->whole & s->in_front;
 #ifdef GL_PERSPECTIVE
   /* the projection is arithmetic the renderer does not do: a wider tolerance */
   const real slack = (real)1e-5 * (real)(fr.width + fr.height);
 #else
   const real slack = 0;
 #endif
-  for (int gy = r.y; gy <= r.w; ++gy)
-    for (int gx = r.x; gx <= r.z; ++gx) {
-      const real px = gl_sample_x(gx, q), py = gl_sample_y(gy, q, fr);
-      if (maybe_inside(s->p[0], s->p[1], s->p[2], px, py, slack) ||
-          maybe_inside(s->p[0], s->p[2], s->p[3], px, py, slack))
-        return 1;
-    }
-  return 0;
+  int any = 0;
+#pragma unroll
+  for (int k = 0; k < GL_EXACT_CULL_SAMPLES; ++k) {
+    /* sample k of the box, row by row: (k % w, k / w) without a division */
+    int dy = 0;
+#pragma unroll
+    for (int m = 1; m < GL_EXACT_CULL_SAMPLES; ++m) dy += k >= m * w;
+    const int dx = k - dy * w;
+    const real px = gl_sample_x(r.x0 + dx, q), py = gl_sample_y(r.y0 + dy, q, fr);
+    const int in = maybe_inside(s, 0, 1, 2, px, py, slack) | maybe_inside(s, 0, 2, 3, px, py, slack);
+    any |= in & (k < area);
+  }
+  return !exact | any;
 }
 
 /* The list depth of a face's nearest node. */
@@ -121,64 +154,139 @@ GL_INLINE float face_near_depth(const FaceScreen* s) {
 }
 
 /* A tile rectangle packed in 8 bytes (tile indices stay below 2^16): x0 | y0 << 16, x1 | y1 << 16. */
-GL_INLINE uint2 pack_rect(const int4 t) {
-  return (uint2)((uint)t.x | ((uint)t.y << 16), (uint)t.z | ((uint)t.w << 16));
-}
+GL_INLINE uint pack_lo(const IndexRect t) { return (uint)t.x0 | ((uint)t.y0 << 16); }
+GL_INLINE uint pack_hi(const IndexRect t) { return (uint)t.x1 | ((uint)t.y1 << 16); }
 GL_INLINE int4 unpack_rect(const uint2 p) {
   return (int4)((int)(p.x & 0xffffu), (int)(p.x >> 16), (int)(p.y & 0xffffu), (int)(p.y >> 16));
 }
 
-/* The count pass's work-group size (the host launches it so). */
+/* The count pass's work-group size (the host launches it so); each of its
+   work-items takes a chunk of GL_COUNT_CHUNK faces (shared/view.h). */
 #define GL_COUNT_GROUP 128
+
+/* The count pass's screen box and cull of face f: writes its tile
+   rectangle (empty when culled) and depth bin, and returns its sample
+   rectangle (empty when culled) and bin for the atomics. Scalar loads and
+   stores only: the loop over a chunk that calls it vectorizes. */
+GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint f,
+                               __global const real* restrict nodes, const GlFrame fr, __global uint* restrict rect_words,
+                               const float depth_lo, const float depth_scale, const uint n_bins,
+                               __global uint* restrict bins, uint* bin, int* exists) {
+  const int ts = fr.tile * fr.spp_side;
+  *exists = faces[f].kind != GL_FACE_NONE;
+  /* a slot of no face reads node 0 */
+  const uint v[4] = {*exists ? faces[f].v[0] : 0u, *exists ? faces[f].v[1] : 0u, *exists ? faces[f].v[2] : 0u,
+                     *exists ? faces[f].v[3] : 0u};
+  const FaceScreen sc = face_screen(v, nodes, fr);
+  IndexRect r = face_sample_rect(&sc, fr);
+  const int keep = *exists & (r.x0 <= r.x1) & face_may_cover(&sc, fr, r);
+  IndexRect t;
+  t.x0 = keep ? r.x0 / ts : 1;
+  t.y0 = keep ? r.y0 / ts : 1;
+  t.x1 = keep ? r.x1 / ts : 0;
+  t.y1 = keep ? r.y1 / ts : 0;
+  rect_words[2 * f] = pack_lo(t);
+  rect_words[2 * f + 1] = pack_hi(t);
+  const float bf = (face_near_depth(&sc) - depth_lo) * depth_scale;
+  *bin = isfinite(bf) ? (uint)clamp(bf, 0.0f, (float)(n_bins - 1)) : 0u;
+  bins[f] = *bin;
+  r.x0 = keep ? r.x0 : 1;
+  r.x1 = keep ? r.x1 : 0;
+  return r;
+}
 
 /* Per face: its tile rectangle (x0, y0, x1, y1 in tiles, packed; empty when culled: x0 > x1),
    one atomic count per touched tile, the samples of its box inside each
    (areas: summed over a tile's faces, divided by the tile's samples, a
    tile's mean list length before the coverage test, which the renderer
    sizes its lists by), and, for a face in the image, its bin
-   of nearest depth (bins[f]) and one count in that bin: bin
-   (d - depth_lo) * depth_scale of n_bins, clamped, where the host
+   of nearest depth (bins[f]; written for every face) and one count in that
+   bin: bin (d - depth_lo) * depth_scale of n_bins, clamped, where the host
    spans the data's depth range with the bins. stats: [0] faces in image,
    [1] faces culled, [2] references; summed per work-group in local memory
-   first, so the shared counters see one atomic per group, not per face. */
+   first, so the shared counters see one atomic per group, not per face.
+   Work-item g takes GL_COUNT_CHUNK faces from face_base + g * GL_COUNT_CHUNK,
+   of the n_faces from face_base (the host launches
+   ceil(n_faces / GL_COUNT_CHUNK) work-items): first their boxes and culls,
+   in a loop that vectorizes on a CPU when the chunk is whole, then the
+   atomics of the faces kept, one by one. */
 __kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1)))
-void view_sort_count(__global const GlFace* faces, const uint face_base, const uint n_faces,
-                     __global const real* nodes, const GlFrame fr, __global uint2* rects, __global uint* counts,
-                     __global uint* stats, const float depth_lo, const float depth_scale, const uint n_bins,
-                     __global uint* bins, __global uint* bin_counts, __global uint* areas) {
+void view_sort_count(__global const GlFace* restrict faces, const uint face_base, const uint n_faces,
+                     __global const real* restrict nodes, const GlFrame fr, __global uint2* restrict rects,
+                     __global uint* restrict counts, __global uint* restrict stats, const float depth_lo,
+                     const float depth_scale, const uint n_bins, __global uint* restrict bins,
+                     __global uint* restrict bin_counts, __global uint* restrict areas) {
   /* per work-item statistics, summed by work-item 0 (no local atomics: on a
      CPU each is a locked instruction, three per face) */
   __local uint l_stats[3][GL_COUNT_GROUP];
   uint in_image = 0, culled = 0, refs = 0;
-  const uint f = face_base + get_global_id(0);
-  if (f < face_base + n_faces) {
-    const GlFace face = faces[f];
-    int4 t = (int4)(1, 1, 0, 0);
-    if (face.kind != GL_FACE_NONE) {
-      const FaceScreen sc = face_screen(face, nodes, fr);
-      const int4 r = face_sample_rect(&sc, fr);
-      if (r.x > r.z || !face_may_cover(&sc, fr, r)) {
-        culled = 1;
-      } else {
-        const int ts = fr.tile * fr.spp_side;
-        t = (int4)(r.x / ts, r.y / ts, r.z / ts, r.w / ts);
-        for (int ty = t.y; ty <= t.w; ++ty)
-          for (int tx = t.x; tx <= t.z; ++tx) {
-            atomic_inc(&counts[ty * fr.tiles_x + tx]);
-            /* the samples of the face's box inside the tile */
-            const int w = min(r.z, tx * ts + ts - 1) - max(r.x, tx * ts) + 1;
-            const int h = min(r.w, ty * ts + ts - 1) - max(r.y, ty * ts) + 1;
-            atomic_add(&areas[ty * fr.tiles_x + tx], (uint)(w * h));
-          }
-        in_image = 1;
-        refs = (uint)((t.z - t.x + 1) * (t.w - t.y + 1));
-        const float bf = (face_near_depth(&sc) - depth_lo) * depth_scale;
-        const uint bin = isfinite(bf) ? (uint)clamp(bf, 0.0f, (float)(n_bins - 1)) : 0u;
-        bins[f] = bin;
-        atomic_inc(&bin_counts[bin]);
-      }
+  const uint first = (uint)get_global_id(0) * GL_COUNT_CHUNK;
+  if (first < n_faces) {
+    const int ts = fr.tile * fr.spp_side;
+    const uint f0 = face_base + first;
+    const int n = (int)min((uint)GL_COUNT_CHUNK, n_faces - first);
+    IndexRect rect[GL_COUNT_CHUNK]; /* sample rectangle of each face kept, else empty */
+    uint bin[GL_COUNT_CHUNK];
+    int exists[GL_COUNT_CHUNK];
+    __global uint* restrict rect_words = (__global uint*)rects;
+    if (n == GL_COUNT_CHUNK) {
+#pragma clang loop vectorize_width(8)
+      for (int c = 0; c < GL_COUNT_CHUNK; ++c)
+        rect[c] = count_face(faces, f0 + (uint)c, nodes, fr, rect_words, depth_lo, depth_scale, n_bins, bins,
+                             &bin[c], &exists[c]);
+    } else {
+      for (int c = 0; c < n; ++c)
+        rect[c] = count_face(faces, f0 + (uint)c, nodes, fr, rect_words, depth_lo, depth_scale, n_bins, bins,
+                             &bin[c], &exists[c]);
     }
-    rects[f] = pack_rect(t);
+    /* The kept faces' tile counts, box areas and depth bins. Neighbouring
+       faces of a chunk mostly fall in one tile and one bin: a run of them
+       adds its counts in one atomic each (a locked instruction on a CPU). */
+    int run_tile = -1, run_bin = -1;
+    uint run_faces = 0, run_area = 0, run_bin_faces = 0;
+    for (int c = 0; c < n; ++c) {
+      const IndexRect r = rect[c];
+      if (r.x0 > r.x1) {
+        culled += (uint)exists[c];
+        continue;
+      }
+      in_image += 1;
+      if ((int)bin[c] != run_bin) {
+        if (run_bin_faces) atomic_add(&bin_counts[run_bin], run_bin_faces);
+        run_bin = (int)bin[c];
+        run_bin_faces = 0;
+      }
+      ++run_bin_faces;
+      const int tx0 = r.x0 / ts, ty0 = r.y0 / ts, tx1 = r.x1 / ts, ty1 = r.y1 / ts;
+      refs += (uint)((tx1 - tx0 + 1) * (ty1 - ty0 + 1));
+      if (tx0 == tx1 && ty0 == ty1) { /* one tile: the box lies inside it */
+        const int tile = ty0 * fr.tiles_x + tx0;
+        if (tile != run_tile) {
+          if (run_faces) {
+            atomic_add(&counts[run_tile], run_faces);
+            atomic_add(&areas[run_tile], run_area);
+          }
+          run_tile = tile;
+          run_faces = run_area = 0;
+        }
+        ++run_faces;
+        run_area += (uint)((r.x1 - r.x0 + 1) * (r.y1 - r.y0 + 1));
+        continue;
+      }
+      for (int ty = ty0; ty <= ty1; ++ty)
+        for (int tx = tx0; tx <= tx1; ++tx) {
+          atomic_inc(&counts[ty * fr.tiles_x + tx]);
+          /* the samples of the face's box inside the tile */
+          const int w = min(r.x1, tx * ts + ts - 1) - max(r.x0, tx * ts) + 1;
+          const int h = min(r.y1, ty * ts + ts - 1) - max(r.y0, ty * ts) + 1;
+          atomic_add(&areas[ty * fr.tiles_x + tx], (uint)(w * h));
+        }
+    }
+    if (run_faces) {
+      atomic_add(&counts[run_tile], run_faces);
+      atomic_add(&areas[run_tile], run_area);
+    }
+    if (run_bin_faces) atomic_add(&bin_counts[run_bin], run_bin_faces);
   }
   const uint lid = get_local_id(0);
   l_stats[0][lid] = in_image;

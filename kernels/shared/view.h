@@ -47,6 +47,10 @@ typedef struct {
 #define GL_EXACT_CULL_SAMPLES 4
 #endif
 
+/* Faces per work-item of the view sort's count pass (kernels/view_sort.cl):
+   the host launches ceil(faces / GL_COUNT_CHUNK) work-items. */
+#define GL_COUNT_CHUNK 32
+
 #ifdef __OPENCL_VERSION__
 
 /* Sample centres in image-plane pixels. */
