@@ -34,6 +34,7 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
   Renderer renderer(device, scene, data, render_options);
   const RenderResult warm = renderer.render();
   std::vector<double> transform, sort, sort_count, sort_allocate, sort_fill, order, render, frame, frame_wall;
+  std::vector<double> batch_setup, merge;  // a grid in batches: per-frame set-up of the batches, and the merges
   for (int r = 0; r < repeat; ++r) {
     const auto t = Clock::now();
     const RenderResult res = renderer.render();
@@ -47,6 +48,10 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
     order.push_back(s.t_task_order);
     render.push_back(s.t_render);
     frame.push_back(s.t_total);
+    if (s.batches > 0) {
+      batch_setup.push_back(s.t_grid_setup);
+      merge.push_back(s.t_merge);
+    }
   }
   // View changes: set_view with the camera turned a step further, then a
   // frame, timed together as a user's rotation costs; then the same view
@@ -92,6 +97,10 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
   j["median_ms"]["view_sort_count"] = median(sort_count);
   j["median_ms"]["view_sort_allocate"] = median(sort_allocate);
   j["median_ms"]["view_sort_fill"] = median(sort_fill);
+  if (!batch_setup.empty()) {
+    j["median_ms"]["batch_setup"] = median(batch_setup);
+    j["median_ms"]["merge"] = median(merge);
+  }
   // The fastest of each, for A/B comparisons on a shared machine (other
   // tenants only ever add time).
   auto fastest = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); };

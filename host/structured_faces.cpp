@@ -44,11 +44,14 @@ std::vector<SlotRun> StructuredSource::part_runs(uint32_t l0, uint32_t l1) const
 
 void StructuredSource::build_part(ClQueue& q, DeviceBuffer<GlFace>& faces, const FacePlacement& at, uint32_t l0,
                                   uint32_t l1) const {
-  // Live flags of the node planes the slab's faces' cells touch: l0 - 1 .. l1 + 1.
+  // Live flags of the node planes the slab's faces' cells touch: l0 - 1 .. l1 + 1;
+  // none for a block without iblank (every node live: live_first ~0).
   const uint64_t plane = uint64_t(block_.ni) * uint64_t(block_.nj);
   const uint64_t p0 = l0 > 0 ? l0 - 1 : 0, p1 = std::min<uint64_t>(uint64_t(block_.nk) - 1, uint64_t(l1) + 1);
-  std::vector<unsigned char> live(size_t(plane * (p1 - p0 + 1)));
-  for (size_t n = 0; n < live.size(); ++n) live[n] = block_.live(int64_t(plane * p0 + n)) ? 1 : 0;
+  const bool all_live = block_.iblank.empty();
+  std::vector<unsigned char> live(all_live ? 1 : size_t(plane * (p1 - p0 + 1)), 1);
+  if (!all_live)
+    for (size_t n = 0; n < live.size(); ++n) live[n] = block_.live(int64_t(plane * p0 + n)) ? 1 : 0;
   DeviceBuffer<unsigned char> live_buf(q, live, "node live flags", CL_MEM_READ_ONLY);
   GlBlock b{};
   b.ni = block_.ni;
@@ -60,7 +63,7 @@ void StructuredSource::build_part(ClQueue& q, DeviceBuffer<GlFace>& faces, const
   b.k0 = int(l0);
   b.k1 = int(l1);
   cl::Kernel k = q.runtime().kernel("structured_faces", "structured_faces");
-  set_args(k, "structured_faces", b, live_buf, cl_ulong(plane * p0), faces);
+  set_args(k, "structured_faces", b, live_buf, all_live ? ~cl_ulong(0) : cl_ulong(plane * p0), faces);
   run_1d(q, k, size_t(gl_slab_runs(b)), 0, "structured_faces");
   q.finish("structured_faces");  // live_buf goes out of scope
 }

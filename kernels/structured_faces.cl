@@ -6,10 +6,13 @@
 
 #pragma OPENCL FP_CONTRACT OFF
 
-/* live[n - live_first]: the flag of block-local node n. */
+/* live[n - live_first]: the flag of block-local node n; every node is live
+   when live_first is GL_ALL_LIVE (a block without iblank: no flags). */
+#define GL_ALL_LIVE (-1L)
 GL_SHARED int cell_live(__global const uchar* live, const long live_first, int ni, int nj, int nk, int ci, int cj,
                         int ck) {
   if (ci < 0 || cj < 0 || ck < 0 || ci >= ni - 1 || cj >= nj - 1 || ck >= nk - 1) return 0;
+  if (live_first == GL_ALL_LIVE) return 1;
   const long n0 = (long)ci + (long)ni * ((long)cj + (long)nj * ck) - live_first;
   const int di = 1, dj = ni, dk = ni * nj;
   return live[n0] & live[n0 + di] & live[n0 + dj] & live[n0 + di + dj] & live[n0 + dk] &
@@ -20,7 +23,8 @@ GL_SHARED int cell_live(__global const uchar* live, const long live_first, int n
    or slab b (its i-, j- and k-face runs, structured.h): launched with
    gl_slab_runs(b) work-items. live: one flag per node of the
    block from block-local node live_first on (a slab's: the planes
-   k0 - 1 .. k1 + 1 that exist). */
+   k0 - 1 .. k1 + 1 that exist), or none with live_first GL_ALL_LIVE (as a
+   ulong: 2^64 - 1). */
 __kernel void structured_faces(const GlBlock b, __global const uchar* live, const ulong live_first,
                                __global GlFace* faces) {
   const int ni = b.ni, nj = b.nj, nk = b.nk;

@@ -341,7 +341,8 @@ __kernel void view_sort_fill(__global const uint* order, const uint n_faces, __g
     if (i < n_faces) {
       const uint f = order[i];
       const int4 t = unpack_rect(order_rects[i]);
-      for (int ty = t.y + ((g - t.y % G) % G + G) % G; ty <= t.w; ty += G)
+      const int lag = g - t.y % G; /* the first of its rows this group owns: t.y + lag, mod G */
+      for (int ty = t.y + (lag < 0 ? lag + G : lag); ty <= t.w; ty += G)
         for (int tx = t.x; tx <= t.z; ++tx) {
           const int tile = ty * tiles_x + tx;
           refs[offsets[tile] + atomic_inc(&cursors[tile])] = f;
