@@ -35,6 +35,7 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
   const RenderResult warm = renderer.render();
   std::vector<double> transform, sort, sort_count, sort_allocate, sort_fill, order, render, frame, frame_wall;
   std::vector<double> batch_setup, merge;  // a grid in batches: per-frame set-up of the batches, and the merges
+  uint64_t rerendered_frames = 0, rerendered_views = 0;  // most tiles rendered twice in a frame
   for (int r = 0; r < repeat; ++r) {
     const auto t = Clock::now();
     const RenderResult res = renderer.render();
@@ -48,6 +49,7 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
     order.push_back(s.t_task_order);
     render.push_back(s.t_render);
     frame.push_back(s.t_total);
+    rerendered_frames = std::max<uint64_t>(rerendered_frames, s.tiles_rerendered);
     if (s.batches > 0) {
       batch_setup.push_back(s.t_grid_setup);
       merge.push_back(s.t_merge);
@@ -63,7 +65,7 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
     cam = orbit_camera(cam, renderer.live_box(), options.rotate_degrees);
     auto t = Clock::now();
     renderer.set_view(cam, scene.image);
-    renderer.render();
+    rerendered_views = std::max<uint64_t>(rerendered_views, renderer.render().stats.tiles_rerendered);
     view_change.push_back(ms_since(t));
     t = Clock::now();
     renderer.render();
@@ -108,6 +110,7 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
   if (!tf_only.empty()) j["min_ms"]["tf_only"] = fastest(tf_only);
   // Median over the rotated views of (view change) / (repeated frame of that view).
   j["view_change_per_frame"] = median(ratio);
+  j["tiles_rerendered_max"] = {{"frame", rerendered_frames}, {"view_change", rerendered_views}};
   j["rotate_degrees"] = options.rotate_degrees;
   j["two_phase"] = kept.stats.two_phase_note();
   j["two_phase_list_mib"] = double(kept.stats.list_bytes) / (1024.0 * 1024.0);

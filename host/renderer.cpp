@@ -439,12 +439,15 @@ class RendererImpl : public RendererBase {
       if (progress) cancel_only = [&progress, &part](double) { return progress(part(0.5)); };
       std::vector<uint32_t> bt;
       uint64_t crossings = 0;
-      const TileRun run = store_batch_lists(bi, n_batches, cancel_only, &bt, &crossings);
+      bool outgrown = false;
+      const TileRun run = store_batch_lists(bi, n_batches, cancel_only, &bt, &crossings, &outgrown);
       if (batch_hits_.size() <= bi) batch_hits_.resize(bi + 1, 0);
       batch_hits_[bi] = std::max<uint64_t>(crossings, 1);
       st.tiles_rerendered += run.tiles_rerendered;
       st.list_capacity = std::max<uint64_t>(st.list_capacity, run.capacity);
       const std::vector<uint32_t> bc = sort_->counts().download(q_, "tile face counts");
+      if (outgrown)  // the batch's tiles with faces were rendered twice
+        st.tiles_rerendered += uint64_t(std::count_if(bc.begin(), bc.end(), [](uint32_t c) { return c > 0; }));
       const std::vector<uint32_t> bw = tiles_.group_work();
       for (size_t i = 0; i < n_tiles_; ++i) {
         counts[i] += bc[i];
@@ -489,12 +492,15 @@ class RendererImpl : public RendererBase {
   }
 
   // Batch bi's sorted per-sample lists into lists_. With its crossings in the
-  // frame before: one StoreAllocated pass into a store of that size and an
-  // eighth more, once more with what it took when they outgrew it; else, or
-  // when that fails, CountOnly, allocate by scan, StoreLists. Returns the
-  // run that counted, its per-tile statistics and crossings.
+  // frame before: one StoreAllocated pass into a store of that size and a
+  // half more (a turned view changes a batch's share of the crossings), once
+  // more with what it took when they outgrew it; else, or when that fails,
+  // CountOnly, allocate by scan, StoreLists. Returns the run that counted,
+  // its per-tile statistics and crossings; *outgrown: a pass was redone
+  // because the lists outgrew their store (every tile rendered twice).
   TileRun store_batch_lists(size_t bi, size_t n_batches, const ProgressFn& cancel_only, std::vector<uint32_t>* tstats,
-                            uint64_t* crossings) {
+                            uint64_t* crossings, bool* outgrown) {
+    *outgrown = false;
     lists_.drop();
     lists_.prepare();
     auto pass = [&](TilePass p) {
@@ -505,12 +511,16 @@ class RendererImpl : public RendererBase {
       return run;
     };
     const uint64_t guess = bi < batch_hits_.size() ? batch_hits_[bi] : 0;
-    uint64_t cap = guess + guess / 8 + 4096;
+    uint64_t cap = guess + guess / 2 + 256;
     for (int attempt = 0; guess > 0 && attempt < 2 && lists_.allocate_store(cap); ++attempt) {
       const TileRun run = pass(TilePass::StoreAllocated);
       const uint64_t taken = lists_.store_taken();
+      *outgrown = true;               // unless returned now
       if (taken < *crossings) break;  // the 32-bit cursor wrapped
-      if (taken <= cap) return run;
+      if (taken <= cap) {
+        *outgrown = attempt > 0;
+        return run;
+      }
       cap = taken;  // they outgrew the guess: again, with room for all
     }
     const TileRun run = pass(TilePass::CountOnly);

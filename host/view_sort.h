@@ -57,7 +57,8 @@ class ViewSort {
   size_t n_tiles_ = 0;
   DeviceBuffer<cl_uint2> rects_;
   DeviceBuffer<uint32_t> counts_, offsets_, cursors_, refs_, stats_, areas_;
-  DeviceBuffer<uint32_t> bins_;  // per face slot in the image: its bin of nearest depth
+  DeviceBuffer<uint32_t> bins_;   // per face slot: its bin of nearest depth
+  DeviceBuffer<uint32_t> masks_;  // per chunk of GL_COUNT_CHUNK faces of a range: those in the image, a bit each
   DeviceBuffer<uint32_t> order_, bin_counts_, bin_offsets_;  // faces in the image, front to back
   DeviceBuffer<cl_uint2> order_rects_;                       // their tile rectangles, packed, in that order
 };

@@ -209,13 +209,18 @@ GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint
    of the n_faces from face_base (the host launches
    ceil(n_faces / GL_COUNT_CHUNK) work-items): first their boxes and culls,
    in a loop that vectorizes on a CPU when the chunk is whole, then the
-   atomics of the faces kept, one by one. */
+   atomics of the faces kept, one by one. masks[mask_base + g]: bit c set
+   when the chunk's face c is in the image (for the order pass). */
+#if GL_COUNT_CHUNK > 32
+#error "a chunk's faces in the image are one 32-bit mask"
+#endif
 __kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1)))
 void view_sort_count(__global const GlFace* restrict faces, const uint face_base, const uint n_faces,
                      __global const real* restrict nodes, const GlFrame fr, __global uint2* restrict rects,
                      __global uint* restrict counts, __global uint* restrict stats, const float depth_lo,
                      const float depth_scale, const uint n_bins, __global uint* restrict bins,
-                     __global uint* restrict bin_counts, __global uint* restrict areas) {
+                     __global uint* restrict bin_counts, __global uint* restrict areas, const uint mask_base,
+                     __global uint* restrict masks) {
   /* per work-item statistics, summed by work-item 0 (no local atomics: on a
      CPU each is a locked instruction, three per face) */
   __local uint l_stats[3][GL_COUNT_GROUP];
@@ -240,10 +245,11 @@ void view_sort_count(__global const GlFace* restrict faces, const uint face_base
                              &bin[c], &exists[c]);
     }
     /* The kept faces' tile counts, box areas and depth bins. Neighbouring
-       faces of a chunk mostly fall in one tile and one bin: a run of them
-       adds its counts in one atomic each (a locked instruction on a CPU). */
-    int run_tile = -1, run_bin = -1;
-    uint run_faces = 0, run_area = 0, run_bin_faces = 0;
+       faces of a chunk mostly fall in one tile: a run of them adds its
+       counts in one atomic each (a locked instruction on a CPU). Their depth
+       bins mostly differ (a cell spans tens of bins). */
+    int run_tile = -1;
+    uint run_faces = 0, run_area = 0, kept = 0;
     for (int c = 0; c < n; ++c) {
       const IndexRect r = rect[c];
       if (r.x0 > r.x1) {
@@ -251,12 +257,8 @@ void view_sort_count(__global const GlFace* restrict faces, const uint face_base
         continue;
       }
       in_image += 1;
-      if ((int)bin[c] != run_bin) {
-        if (run_bin_faces) atomic_add(&bin_counts[run_bin], run_bin_faces);
-        run_bin = (int)bin[c];
-        run_bin_faces = 0;
-      }
-      ++run_bin_faces;
+      kept |= 1u << c;
+      atomic_inc(&bin_counts[bin[c]]);
       const int tx0 = r.x0 / ts, ty0 = r.y0 / ts, tx1 = r.x1 / ts, ty1 = r.y1 / ts;
       refs += (uint)((tx1 - tx0 + 1) * (ty1 - ty0 + 1));
       if (tx0 == tx1 && ty0 == ty1) { /* one tile: the box lies inside it */
@@ -286,7 +288,7 @@ void view_sort_count(__global const GlFace* restrict faces, const uint face_base
       atomic_add(&counts[run_tile], run_faces);
       atomic_add(&areas[run_tile], run_area);
     }
-    if (run_bin_faces) atomic_add(&bin_counts[run_bin], run_bin_faces);
+    masks[mask_base + get_global_id(0)] = kept;
   }
   const uint lid = get_local_id(0);
   l_stats[0][lid] = in_image;
@@ -309,18 +311,22 @@ void view_sort_count(__global const GlFace* restrict faces, const uint face_base
    scan allocated; this pass scatters. The order inside a bin depends on
    atomic timing; the images do not (every sample's list is sorted by
    SPEC 6's total order), only the sorting work does. */
-__kernel void view_sort_order(const uint face_base, const uint n_faces, __global const uint2* rects,
-                              __global const uint* bins, __global const uint* bin_offsets, __global uint* bin_cursors,
-                              __global uint* order, __global uint2* order_rects) {
-  const uint f = face_base + get_global_id(0);
-  if (f >= face_base + n_faces) return;
-  const uint2 pr = rects[f];
-  const int4 t = unpack_rect(pr);
-  if (t.x > t.z) return;
-  const uint b = bins[f];
-  const uint i = bin_offsets[b] + atomic_inc(&bin_cursors[b]);
-  order[i] = f;
-  order_rects[i] = pr; /* beside it, so the fill reads both in sequence */
+__kernel void view_sort_order(const uint face_base, const uint n_faces, const uint mask_base,
+                              __global const uint* masks, __global const uint2* rects, __global const uint* bins,
+                              __global const uint* bin_offsets, __global uint* bin_cursors, __global uint* order,
+                              __global uint2* order_rects) {
+  /* work-item g: the count pass's chunk g, only its faces in the image (the mask) */
+  const uint first = (uint)get_global_id(0) * GL_COUNT_CHUNK;
+  if (first >= n_faces) return;
+  const uint mask = masks[mask_base + get_global_id(0)];
+  const uint f0 = face_base + first;
+  for (int c = 0; c < GL_COUNT_CHUNK; ++c) {
+    if (!((mask >> c) & 1u)) continue;
+    const uint f = f0 + (uint)c, b = bins[f];
+    const uint i = bin_offsets[b] + atomic_inc(&bin_cursors[b]);
+    order[i] = f;
+    order_rects[i] = rects[f]; /* beside it, so the fill reads both in sequence */
+  }
 }
 
 /* Per face of the image, in front-to-back order: write its index into each

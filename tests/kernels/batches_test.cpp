@@ -91,15 +91,22 @@ void expect_batched_equals_in_core(const Scene& scene, const SceneData& data, ui
   // Frames after the first store each batch's lists in one pass, sized from
   // the frame before (render_tiles.cl, GL_TWO_PHASE 4): again, and after a
   // zoom that makes the lists outgrow that size.
-  EXPECT_TRUE(same_bits(batched.render().image, in_core.image)) << "second frame";
+  const RenderResult second = batched.render();
+  EXPECT_TRUE(same_bits(second.image, in_core.image)) << "second frame";
+  EXPECT_EQ(second.stats.tiles_rerendered, 0u) << "the same view outgrew its lists' store";
   if (!scene.camera.perspective) {
     CameraSpec zoomed = scene.camera;
     zoomed.parallel_scale_auto = false;
     zoomed.parallel_scale = batched.camera().parallel_scale * 0.6;
     batched.set_view(zoomed, scene.image);
     whole.set_view(zoomed, scene.image);
-    EXPECT_TRUE(same_bits(batched.render().image, whole.render().image)) << "zoomed in";
-    EXPECT_TRUE(same_bits(batched.render().image, whole.render().image)) << "zoomed in, second frame";
+    const RenderResult z1 = batched.render(), z2 = batched.render();
+    const RenderResult w = whole.render();
+    EXPECT_TRUE(same_bits(z1.image, w.image)) << "zoomed in";
+    EXPECT_TRUE(same_bits(z2.image, w.image)) << "zoomed in, second frame";
+    // 1 / 0.6^2 the crossings: past the store's headroom, so redone (and counted)
+    EXPECT_GT(z1.stats.tiles_rerendered, 0u) << "the zoom did not outgrow the store: " << second.stats.intersections << " then " << z1.stats.intersections << " crossings in " << z1.stats.batches;
+    EXPECT_EQ(z2.stats.tiles_rerendered, 0u);
   }
   if (!recomposite) return;
   batched.set_transfer_function(other_tf());

@@ -626,12 +626,32 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
     k_counts.fill(q, 0, "counts");
     k_stats.fill(q, 0, "stats");
     k_bin_counts.fill(q, 0, "depth bin counts");
+    // Each range's chunks of GL_COUNT_CHUNK faces: one work-item and one mask each.
+    std::vector<uint32_t> mask_base;
+    size_t chunks = 0;
     for (const BlockRange& b : dg.blocks) {
+      mask_base.push_back(uint32_t(chunks));
+      chunks += (b.face_count + GL_COUNT_CHUNK - 1) / GL_COUNT_CHUNK;
+    }
+    DeviceBuffer<uint32_t> k_masks(q, chunks, "face chunk masks");
+    for (size_t i = 0; i < dg.blocks.size(); ++i) {
+      const BlockRange& b = dg.blocks[i];
       set_args(count, "view_sort_count", dg.faces, cl_uint(b.face_first), cl_uint(b.face_count), d_nodes.buffer(),
-               fr, k_rects, k_counts, k_stats, 0.0f, 0.0f, cl_uint(4), k_bins, k_bin_counts, k_areas);
-      run_1d(q, count, b.face_count, 128, "view_sort_count");
+               fr, k_rects, k_counts, k_stats, 0.0f, 0.0f, cl_uint(4), k_bins, k_bin_counts, k_areas,
+               cl_uint(mask_base[i]), k_masks);
+      run_1d(q, count, (b.face_count + GL_COUNT_CHUNK - 1) / GL_COUNT_CHUNK, 128, "view_sort_count");
     }
     q.finish("view_sort_count");
+    // A chunk's mask: bit c for its face c in the image (the order pass reads only those).
+    const std::vector<uint32_t> masks = k_masks.download(q, "face chunk masks");
+    size_t mask_mismatches = 0;
+    for (size_t i = 0; i < dg.blocks.size(); ++i)
+      for (uint32_t j = 0; j < dg.blocks[i].face_count; ++j) {
+        const uint32_t f = dg.blocks[i].face_first + j;
+        const bool bit = (masks[mask_base[i] + j / GL_COUNT_CHUNK] >> (j % GL_COUNT_CHUNK)) & 1u;
+        mask_mismatches += bit != (want.rects.count(f) > 0);
+      }
+    EXPECT_EQ(mask_mismatches, 0u) << "view_sort_count: chunk masks of the faces in the image";
     const std::vector<uint32_t> st = k_stats.download(q, "stats");
     EXPECT_EQ(st[0], want.in_image) << "view_sort_count: faces in image";
     EXPECT_EQ(st[1], want.culled) << "view_sort_count: faces culled";
