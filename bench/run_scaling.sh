@@ -67,6 +67,8 @@ row = {
     "render_ms": m["render"], "frame_ms": m["frame"], "view_change_ms": m["view_change"],
     "peak_first_mib": peak_kib / 1024.0, "peak_warm_mib": warm["peak_rss_mib"],
     "read_gb_per_s": readj.get("gb_per_s"), "read_bytes": readj.get("bytes"),
+    "batches": s.get("batches", 0), "batch_setup_ms": m.get("batch_setup"), "merge_ms": m.get("merge"),
+    "view_change_rerendered_max": warm.get("tiles_rerendered_max", {}).get("view_change"),
 }
 row["ns_per_intersection"] = 1e6 * m["render"] / max(1, s["intersections"])
 row["setup_ns_per_face"] = 1e6 * t["grid_setup"] / max(1, faces)
@@ -115,6 +117,12 @@ with open(out + ".md", "w") as md:
                  f"{r['render_ms']:.0f} | {r['ns_per_intersection']:.0f} | {r['tiles_rerendered']} | {r['grid_setup_ms']:.0f} | {r['setup_ns_per_face']:.0f} | "
                  f"{r['view_sort_ms']:.0f} ({f(r['view_sort_count_ms'],0)}/{f(r['view_sort_allocate_ms'],0)}/{f(r['view_sort_fill_ms'],0)}) | {r['view_sort_ns_per_face_in_image']:.0f} | "
                  f"{r['frame_ms']:.0f} | {r['view_change_ms']:.0f} | {r['first_frame_ms']:.0f} | {r['peak_first_mib']:.0f} | {r['bytes_per_face']:.0f} | {marginal(r)} | {f(r['read_gb_per_s'], 2)} |\n")
+    batched = [r for r in rows if "error" not in r and r.get("batches")]
+    if batched:
+        md.write("\nGrids rendered in batches (warm frames, medians): each frame sets the batches up again and merges their lists.\n\n")
+        md.write("| grid | batches | batch set-up ms | merge and composite ms | view change ms | most tiles re-rendered in a view change |\n|---|---|---|---|---|---|\n")
+        for r in batched:
+            md.write(f"| {r['name']} | {r['batches']} | {f(r['batch_setup_ms'],0)} | {f(r['merge_ms'],0)} | {r['view_change_ms']:.0f} | {r['view_change_rerendered_max']} |\n")
     md.write(f"\nPlot: [scaling-{out.split('scaling-')[-1]}.svg](scaling-{out.split('scaling-')[-1]}.svg) (time per phase against faces, log-log).\n")
 
 # Log-log plot of each phase against faces, hand-written SVG (no plotting library needed).
