@@ -28,3 +28,6 @@ add_executable(bench_make_shell make_shell.cpp)
 add_executable(bench_read bench_read.cpp)
 target_include_directories(bench_read PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(bench_read PRIVATE gridlight_internal)
+
+# What touching fresh memory costs on this machine (bench/README.md, "Scale, third round").
+add_executable(bench_first_touch first_touch.cpp)

@@ -117,7 +117,7 @@ with open(out + ".md", "w") as md:
                  f"{r['render_ms']:.0f} | {r['ns_per_intersection']:.0f} | {r['tiles_rerendered']} | {r['grid_setup_ms']:.0f} | {r['setup_ns_per_face']:.0f} | "
                  f"{r['view_sort_ms']:.0f} ({f(r['view_sort_count_ms'],0)}/{f(r['view_sort_allocate_ms'],0)}/{f(r['view_sort_fill_ms'],0)}) | {r['view_sort_ns_per_face_in_image']:.0f} | "
                  f"{r['frame_ms']:.0f} | {r['view_change_ms']:.0f} | {r['first_frame_ms']:.0f} | {r['peak_first_mib']:.0f} | {r['bytes_per_face']:.0f} | {marginal(r)} | {f(r['read_gb_per_s'], 2)} |\n")
-    batched = [r for r in rows if "error" not in r and r.get("batches")]
+    batched = [r for r in rows if "error" not in r and r.get("batches", 0) > 1]
     if batched:
         md.write("\nGrids rendered in batches (warm frames, medians): each frame sets the batches up again and merges their lists.\n\n")
         md.write("| grid | batches | batch set-up ms | merge and composite ms | view change ms | most tiles re-rendered in a view change |\n|---|---|---|---|---|---|\n")

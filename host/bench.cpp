@@ -50,7 +50,7 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
     render.push_back(s.t_render);
     frame.push_back(s.t_total);
     rerendered_frames = std::max<uint64_t>(rerendered_frames, s.tiles_rerendered);
-    if (s.batches > 0) {
+    if (s.batches > 1) {  // as the statistics count: one batch is in core
       batch_setup.push_back(s.t_grid_setup);
       merge.push_back(s.t_merge);
     }
