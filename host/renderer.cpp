@@ -194,17 +194,10 @@ class RendererImpl : public RendererBase {
       if (!live_bounds(vis, &vbox)) vbox = box_;  // the visible blocks are all blanked
     }
     const std::array<double, 3> centre = {(vbox[0] + vbox[3]) / 2, (vbox[1] + vbox[4]) / 2, (vbox[2] + vbox[5]) / 2};
+    centre_ = centre;  // each frame uploads its nodes (the transform is in place), or each batch its own
     if (batched_) {
-      centre_ = centre;  // each batch uploads its nodes in its frame
       batches_ = plan_batches(sources_, visible, limits_);
       if (batch_hits_.size() != batches_.size()) batch_hits_.clear();
-    } else if (!nodes_uploaded_ || centre != centre_) {
-      std::vector<NodePart> nodes;
-      for (size_t b = 0; b < sources_.size(); ++b)
-        nodes.push_back({sources_[b], scalar_of(b), 0, sources_[b]->nodes().count});
-      transform_.upload_parts(nodes, centre.data());
-      centre_ = centre;
-      nodes_uploaded_ = true;
     }
     transform_.set_geometry(geo);
     sort_->set_geometry(geo);
@@ -256,8 +249,15 @@ class RendererImpl : public RendererBase {
     result.stats = stats_base();
     RenderStats& st = result.stats;
 
-    // Transform.
+    // Transform: every block's nodes uploaded relative to the centre, then
+    // transformed in place.
     auto t = Clock::now();
+    {
+      std::vector<NodePart> nodes;
+      for (size_t b = 0; b < sources_.size(); ++b)
+        nodes.push_back({sources_[b], scalar_of(b), 0, sources_[b]->nodes().count});
+      transform_.upload_parts(nodes, centre_.data());
+    }
     transform_.run(view_);
     st.t_transform = ms_since(t);
     report(progress, 0.05);
@@ -370,7 +370,7 @@ class RendererImpl : public RendererBase {
       nodes += r.node_count;
     }
     const DeviceInfo& info = q_.info();
-    const uint64_t per_node = 8 * sizeof(Real);  // positions and scalar, in and transformed
+    const uint64_t per_node = 4 * sizeof(Real);  // positions and scalar, transformed in place
     const bool fits = kBytesPerSlot * slots + per_node * nodes <= info.global_mem / 4 * 3 &&
                       sizeof(GlFace) * slots <= info.max_alloc && 4 * sizeof(Real) * nodes <= info.max_alloc;
     batched_ = options_.batch_slots > 0 || !fits;
@@ -714,7 +714,6 @@ class RendererImpl : public RendererBase {
   std::array<float, 2> depth_range_ = {0, 0};  // the view sort's front-to-back order spans it
   double expected_list_ = 0;                    // the view sort's estimate of the longest list
   std::array<double, 3> centre_{};
-  bool nodes_uploaded_ = false;
   bool view_ok_ = false;  // the last set_view completed
   std::vector<BlockRange> visible_ranges_;
   std::vector<std::string> view_skipped_;

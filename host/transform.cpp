@@ -1,5 +1,7 @@
 #include "host/transform.h"
 
+#include <stdexcept>
+
 namespace gridlight {
 
 template <class Real>
@@ -9,13 +11,13 @@ void NodeTransform<Real>::upload_parts(const std::vector<NodePart>& parts, const
   const size_t values = 4 * size_t(total);
   // Grown, never shrunk: batches upload into one buffer (fresh pages cost
   // their clearing), written through a map (no host copy on a CPU device).
-  in_.grow(q_, values, "node positions", CL_MEM_READ_ONLY);
-  out_.grow(q_, values, "transformed nodes");
+  nodes_.grow(q_, values, "node positions");
   count_ = uint32_t(total);
+  fresh_ = true;
   if (values == 0) return;
   q_.runtime().count_enqueue("clEnqueueMapBuffer", "node positions");
   cl_int err = CL_SUCCESS;
-  Real* in = static_cast<Real*>(q_.queue().enqueueMapBuffer(in_.buffer(), CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0,
+  Real* in = static_cast<Real*>(q_.queue().enqueueMapBuffer(nodes_.buffer(), CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0,
                                                             values * sizeof(Real), nullptr, nullptr, &err));
   cl_check(err, "clEnqueueMapBuffer", "node positions");
   size_t at = 0;
@@ -28,7 +30,7 @@ void NodeTransform<Real>::upload_parts(const std::vector<NodePart>& parts, const
       in[at + 3] = Real(p.scalar[i]);
     }
   }
-  cl_check(q_.queue().enqueueUnmapMemObject(in_.buffer(), in), "clEnqueueUnmapMemObject", "node positions");
+  cl_check(q_.queue().enqueueUnmapMemObject(nodes_.buffer(), in), "clEnqueueUnmapMemObject", "node positions");
   q_.finish("node positions");
 }
 
@@ -41,7 +43,10 @@ void NodeTransform<Real>::set_geometry(const std::string& geometry_options) {
 
 template <class Real>
 void NodeTransform<Real>::run(const GlViewOf<Real>& view) {
-  set_args(kernel_, "transform_nodes", in_, out_, cl_uint(count_), view);
+  if (!fresh_) throw std::logic_error("NodeTransform::run: the nodes are already transformed (upload_parts first)");
+  fresh_ = false;
+  // in and out the same buffer: each work-item reads its node, then writes it
+  set_args(kernel_, "transform_nodes", nodes_, nodes_, cl_uint(count_), view);
   run_1d(q_, kernel_, count_, 0, "transform_nodes");
   q_.finish("transform_nodes");
 }

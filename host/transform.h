@@ -24,20 +24,23 @@ class NodeTransform {
  public:
   explicit NodeTransform(ClQueue& q) : q_(q) {}
   // (x - centre, y - centre, z - centre, scalar) per node of the parts, one
-  // after another (every block, or a batch's parts); the buffers only grow,
+  // after another (every block, or a batch's parts); the buffer only grows,
   // so batches after the largest allocate nothing.
   void upload_parts(const std::vector<NodePart>& parts, const double centre[3]);
   // -DGL_PERSPECTIVE and/or -DGL_DOUBLE.
   void set_geometry(const std::string& geometry_options);
+  // Transforms the uploaded nodes in place (one buffer: 4 reals per node, not
+  // 8), so each run needs an upload_parts before it (a logic_error if not).
   void run(const GlViewOf<Real>& view);
-  const DeviceBuffer<Real>& nodes() const { return out_; }
+  const DeviceBuffer<Real>& nodes() const { return nodes_; }
 
  private:
   ClQueue& q_;
   std::string geometry_;
   cl::Kernel kernel_;
-  DeviceBuffer<Real> in_, out_;
+  DeviceBuffer<Real> nodes_;
   uint32_t count_ = 0;
+  bool fresh_ = false;  // uploaded since the last run
 };
 
 }  // namespace gridlight

@@ -3,7 +3,9 @@
    out orthographic: (X, Y, dz, s), X/Y in image-plane pixels (x right, y up,
         origin at the bottom-left corner), dz the depth along the view
         direction measured from the plane through the data centre.
-   out perspective:  (cu, cv, cw, s), camera coordinates relative to the eye. */
+   out perspective:  (cu, cv, cw, s), camera coordinates relative to the eye.
+   in and out may be one buffer (the renderer transforms in place): each
+   work-item reads its node before it writes it. */
 #include "shared/real.h"
 #include "shared/view.h"
 

@@ -178,8 +178,8 @@ std::vector<Row> rows() {
       {"an OpenCL enqueue failing mid-frame (test hook)",
        [&](const std::string& d) { return render(d, {"demo"}); },
        {"GRIDLIGHT_TEST_FAIL_ENQUEUE=25"}},
-      {"too little device memory even for one layer of cells (rendered in batches)",
-       [&](const std::string& d) { return render(d, {"demo"}); },
+      {"too little device memory even for one layer of cells (rendered in batches, double precision)",
+       [&](const std::string& d) { return render(d, {"demo", "--set", "render.precision=double"}); },
        {"GRIDLIGHT_DEVICE_MEMORY_MB=1"}},
   };
 }

@@ -156,7 +156,9 @@ TEST(Batches, PlanTilesEveryBlockOnceWithinItsLimits) {
       EXPECT_EQ(next_layer[s], sources[s]->layers());
       EXPECT_EQ(seen[s].size(), sources[s]->face_slots()) << "every face slot of block " << s << " exactly once";
     }
-    if (limit == 100000u) EXPECT_EQ(plan.size(), 1u);
+    if (limit == 100000u) {
+      EXPECT_EQ(plan.size(), 1u);
+    }
   }
   BatchLimits tiny;
   tiny.max_slots = 20;  // block 0's one layer has 5*3 + 4*4 + 4*3*2 slots
@@ -178,7 +180,7 @@ TEST(Batches, SlabsOfABlockHoldItsFacesWithTheirKinds) {
   DeviceBuffer<GlFace> whole(q, size_t(src.face_slots()), "whole");
   src.build_faces(q, whole, {100, 0, 0});
   const std::vector<GlFace> w = whole.download(q, "whole");
-  for (const std::pair<uint32_t, uint32_t> slab : {std::pair<uint32_t, uint32_t>{0, 3}, {3, 4}, {4, 8}, {2, 8}}) {
+  for (const std::pair<uint32_t, uint32_t>& slab : {std::pair<uint32_t, uint32_t>{0, 3}, {3, 4}, {4, 8}, {2, 8}}) {
     SCOPED_TRACE("layers " + std::to_string(slab.first) + ".." + std::to_string(slab.second));
     const uint64_t slots = src.part_slots(slab.first, slab.second);
     const auto nodes = src.part_nodes(slab.first, slab.second);
