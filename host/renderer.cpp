@@ -515,12 +515,12 @@ class RendererImpl : public RendererBase {
     for (int attempt = 0; guess > 0 && attempt < 2 && lists_.allocate_store(cap); ++attempt) {
       const TileRun run = pass(TilePass::StoreAllocated);
       const uint64_t taken = lists_.store_taken();
-      *outgrown = true;               // unless returned now
-      if (taken < *crossings) break;  // the 32-bit cursor wrapped
-      if (taken <= cap) {
+      if (taken >= *crossings && taken <= cap) {  // (taken < crossings: the 32-bit cursor wrapped)
         *outgrown = attempt > 0;
         return run;
       }
+      *outgrown = true;               // this pass is done again, below or in the next attempt
+      if (taken < *crossings) break;
       cap = taken;  // they outgrew the guess: again, with room for all
     }
     const TileRun run = pass(TilePass::CountOnly);

@@ -17,7 +17,6 @@ ViewSort::ViewSort(ClQueue& q, uint64_t face_slots) : q_(q) {
   bin_counts_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin counts");
   bin_offsets_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin offsets");
   stats_ = DeviceBuffer<uint32_t>(q, 4, "view sort statistics");
-  masks_ = DeviceBuffer<uint32_t>(q, size_t(face_slots / GL_COUNT_CHUNK + 1), "face chunk masks");
 }
 
 void ViewSort::set_geometry(const std::string& geometry_options) {
@@ -47,21 +46,17 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
   bin_counts_.fill(q_, 0, "depth bin counts");
   areas_.fill(q_, 0, "tile box areas");
   const float depth_scale = depth_hi > depth_lo ? float(double(kDepthBins) / (double(depth_hi) - double(depth_lo))) : 0.0f;
-  // Each range's chunks of GL_COUNT_CHUNK faces, and where their masks of
-  // faces in the image start.
-  std::vector<uint32_t> mask_base;
-  size_t chunks = 0;
-  for (const BlockRange& b : blocks) {
-    mask_base.push_back(uint32_t(chunks));
-    chunks += (size_t(b.face_count) + GL_COUNT_CHUNK - 1) / GL_COUNT_CHUNK;
-  }
-  masks_.grow(q_, std::max<size_t>(chunks, 1), "face chunk masks");
+  // Where each range's chunk masks start (mask_base[i + 1] - mask_base[i]:
+  // its chunks, and the passes' work-items).
+  std::vector<uint32_t> mask_base = {0};
+  for (const BlockRange& b : blocks) mask_base.push_back(mask_base.back() + gl_count_chunks(b.face_count));
+  masks_.grow(q_, std::max<size_t>(mask_base.back(), 1), "face chunk masks");
   for (size_t i = 0; i < blocks.size(); ++i) {
     const BlockRange& b = blocks[i];
     set_args(count_, "view_sort_count", faces, cl_uint(b.face_first), cl_uint(b.face_count), nodes, fr, rects_,
              counts_, stats_, depth_lo, depth_scale, cl_uint(kDepthBins), bins_, bin_counts_, areas_,
              cl_uint(mask_base[i]), masks_);
-    run_1d(q_, count_, (size_t(b.face_count) + GL_COUNT_CHUNK - 1) / GL_COUNT_CHUNK, 128, "view_sort_count");
+    run_1d(q_, count_, mask_base[i + 1] - mask_base[i], 128, "view_sort_count");
   }
   q_.finish("view_sort_count");
   r.t_count = ms_since(t);
@@ -90,7 +85,7 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
     const BlockRange& b = blocks[i];
     set_args(order_kernel_, "view_sort_order", cl_uint(b.face_first), cl_uint(b.face_count), cl_uint(mask_base[i]),
              masks_, rects_, bins_, bin_offsets_, bin_counts_, order_, order_rects_);
-    run_1d(q_, order_kernel_, (size_t(b.face_count) + GL_COUNT_CHUNK - 1) / GL_COUNT_CHUNK, 0, "view_sort_order");
+    run_1d(q_, order_kernel_, mask_base[i + 1] - mask_base[i], 0, "view_sort_order");
   }
   {
     const std::vector<uint32_t> areas = areas_.download(q_, "tile box areas");

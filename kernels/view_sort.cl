@@ -207,13 +207,17 @@ GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint
    first, so the shared counters see one atomic per group, not per face.
    Work-item g takes GL_COUNT_CHUNK faces from face_base + g * GL_COUNT_CHUNK,
    of the n_faces from face_base (the host launches
-   ceil(n_faces / GL_COUNT_CHUNK) work-items): first their boxes and culls,
+   gl_count_chunks(n_faces) work-items): first their boxes and culls,
    in a loop that vectorizes on a CPU when the chunk is whole, then the
    atomics of the faces kept, one by one. masks[mask_base + g]: bit c set
    when the chunk's face c is in the image (for the order pass). */
 #if GL_COUNT_CHUNK > 32
 #error "a chunk's faces in the image are one 32-bit mask"
 #endif
+/* The vectorize_width hint below is for PoCL's work-group compile; clang's
+   own first pass cannot apply it and would say so on every kernel build. */
+#pragma clang diagnostic push
+#pragma clang diagnostic ignored "-Wpass-failed"
 __kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1)))
 void view_sort_count(__global const GlFace* restrict faces, const uint face_base, const uint n_faces,
                      __global const real* restrict nodes, const GlFrame fr, __global uint2* restrict rects,
@@ -304,6 +308,8 @@ void view_sort_count(__global const GlFace* restrict faces, const uint face_base
     atomic_add(&stats[2], sum[2]);
   }
 }
+
+#pragma clang diagnostic pop
 
 /* Front-to-back order of the faces in the image (thesis 5.4's coherence:
    a tile's faces in this order make each sample's crossings arrive nearly

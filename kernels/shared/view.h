@@ -47,9 +47,12 @@ typedef struct {
 #define GL_EXACT_CULL_SAMPLES 4
 #endif
 
-/* Faces per work-item of the view sort's count pass (kernels/view_sort.cl):
-   the host launches ceil(faces / GL_COUNT_CHUNK) work-items. */
+/* Faces per work-item of the view sort's count and order passes
+   (kernels/view_sort.cl): a range of n faces takes gl_count_chunks(n)
+   work-items, and as many chunk masks. */
 #define GL_COUNT_CHUNK 32
+GL_SHARED gl_u32 gl_count_chunks(const gl_u32 n) { return (n + GL_COUNT_CHUNK - 1) / GL_COUNT_CHUNK; }
+
 
 #ifdef __OPENCL_VERSION__
 

@@ -627,19 +627,15 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
     k_stats.fill(q, 0, "stats");
     k_bin_counts.fill(q, 0, "depth bin counts");
     // Each range's chunks of GL_COUNT_CHUNK faces: one work-item and one mask each.
-    std::vector<uint32_t> mask_base;
-    size_t chunks = 0;
-    for (const BlockRange& b : dg.blocks) {
-      mask_base.push_back(uint32_t(chunks));
-      chunks += (b.face_count + GL_COUNT_CHUNK - 1) / GL_COUNT_CHUNK;
-    }
-    DeviceBuffer<uint32_t> k_masks(q, chunks, "face chunk masks");
+    std::vector<uint32_t> mask_base = {0};
+    for (const BlockRange& b : dg.blocks) mask_base.push_back(mask_base.back() + gl_count_chunks(b.face_count));
+    DeviceBuffer<uint32_t> k_masks(q, mask_base.back(), "face chunk masks");
     for (size_t i = 0; i < dg.blocks.size(); ++i) {
       const BlockRange& b = dg.blocks[i];
       set_args(count, "view_sort_count", dg.faces, cl_uint(b.face_first), cl_uint(b.face_count), d_nodes.buffer(),
                fr, k_rects, k_counts, k_stats, 0.0f, 0.0f, cl_uint(4), k_bins, k_bin_counts, k_areas,
                cl_uint(mask_base[i]), k_masks);
-      run_1d(q, count, (b.face_count + GL_COUNT_CHUNK - 1) / GL_COUNT_CHUNK, 128, "view_sort_count");
+      run_1d(q, count, mask_base[i + 1] - mask_base[i], 128, "view_sort_count");
     }
     q.finish("view_sort_count");
     // A chunk's mask: bit c for its face c in the image (the order pass reads only those).
