@@ -10,6 +10,7 @@
 
 #include "gridlight/error.h"
 #include "io/files.h"
+#include "io/huge_pages.h"
 #include "io/plot3d_detail.h"
 
 namespace gridlight {
@@ -43,7 +44,7 @@ Plot3DReadResult read_grid(std::string_view bytes, const std::string& name, cons
     std::vector<double>* coords[] = {&blk.x, &blk.y, &blk.z};
     for (int d = 0; d < 3; ++d) {
       std::vector<double>& v = *coords[d];
-      v.resize(size_t(bp.nodes));
+      resize_on_huge_pages(v, size_t(bp.nodes));
       const int64_t base = bp.data_pos + d * bp.nodes * rr;
       if (src.reals(base, bp.nodes, v.data())) continue;
       for (int64_t n = 0; n < bp.nodes; ++n) {  // one is not finite: find the first
@@ -117,7 +118,7 @@ SolutionReadResult read_solution(std::string_view bytes, const std::string& name
     bv.vars.resize(size_t(bp.nvar));
     for (int64_t v = 0; v < bp.nvar; ++v) {
       std::vector<double>& out = bv.vars[size_t(v)];
-      out.resize(size_t(bp.nodes));
+      resize_on_huge_pages(out, size_t(bp.nodes));
       const int64_t base = bp.data_pos + v * bp.nodes * rr;
       if (src.reals(base, bp.nodes, out.data())) continue;
       for (int64_t n = 0; n < bp.nodes; ++n) {  // some are not finite: count them, name the first
