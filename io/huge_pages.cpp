@@ -25,7 +25,7 @@ void advise_huge_pages(const void* p, size_t bytes) {
 
 void populate_in_parallel(const void* p, size_t bytes) {
 #if defined(__linux__) && defined(MADV_POPULATE_WRITE)
-  if (!p || bytes < kHugePageMinBytes) return;
+  if (!p || bytes < kParallelPopulateMinBytes) return;
   constexpr uintptr_t kPage = uintptr_t(4) << 10, kHuge = uintptr_t(2) << 20;
   const uintptr_t a = reinterpret_cast<uintptr_t>(p) & ~(kPage - 1);
   const uintptr_t b = reinterpret_cast<uintptr_t>(p) + bytes;

@@ -14,6 +14,8 @@ namespace gridlight {
 
 // Below this, an array is left on small pages.
 constexpr size_t kHugePageMinBytes = size_t(4) << 20;
+// Below this, an array is faulted in by the thread that first writes it.
+constexpr size_t kParallelPopulateMinBytes = size_t(1) << 20;
 
 // Advises the 2 MiB-aligned part of [p, p + bytes) onto huge pages when
 // bytes >= kHugePageMinBytes; does nothing otherwise. Call it before the
@@ -23,7 +25,7 @@ void advise_huge_pages(const void* p, size_t bytes);
 // Faults [p, p + bytes) in, writable, on every core at once (Linux 5.14's
 // MADV_POPULATE_WRITE, one range per thread): the kernel clears fresh pages
 // as it maps them, and that clearing is otherwise done by whichever single
-// thread writes first. Does nothing below kHugePageMinBytes or where the
+// thread writes first. Does nothing below kParallelPopulateMinBytes or where the
 // kernel lacks the advice.
 void populate_in_parallel(const void* p, size_t bytes);
 

@@ -428,7 +428,7 @@ bool Source::reals(int64_t pos, int64_t n, double* out) const {
   // Large runs on every core: the conversion, not the file, is the cost
   // once the file is in the page cache.
   const unsigned threads = std::min<unsigned>(std::max(1u, std::thread::hardware_concurrency()), 16);
-  if (n < (int64_t(1) << 20) || threads == 1) return run(0, n);
+  if (n < (int64_t(1) << 17) || threads == 1) return run(0, n);
   std::vector<std::thread> pool;
   std::vector<char> ok(threads, 1);
   const int64_t step = (n + threads - 1) / threads;
