@@ -13,7 +13,7 @@ double ms_since(Clock::time_point t) { return std::chrono::duration<double, std:
 
 ViewSort::ViewSort(ClQueue& q, uint64_t face_slots) : q_(q) {
   rects_ = DeviceBuffer<cl_uint2>(q, size_t(face_slots), "face tile rectangles");
-  bins_ = DeviceBuffer<uint32_t>(q, size_t(face_slots), "face depth bins");
+  bins_ = DeviceBuffer<uint16_t>(q, size_t(face_slots), "face depth bins");
   bin_counts_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin counts");
   bin_offsets_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin offsets");
   stats_ = DeviceBuffer<uint32_t>(q, 4, "view sort statistics");

@@ -26,6 +26,7 @@ class ViewSort {
  public:
   // Bins of the faces' front-to-back order (kernels/view_sort.cl).
   static constexpr uint32_t kDepthBins = 16384;
+  static_assert(kDepthBins <= 65536, "a face's depth bin is stored in 16 bits");
 
   ViewSort(ClQueue& q, uint64_t face_slots);
   // Kernels for the nodes' projection and precision: -DGL_PERSPECTIVE and/or
@@ -57,7 +58,7 @@ class ViewSort {
   size_t n_tiles_ = 0;
   DeviceBuffer<cl_uint2> rects_;
   DeviceBuffer<uint32_t> counts_, offsets_, cursors_, refs_, stats_, areas_;
-  DeviceBuffer<uint32_t> bins_;   // per face slot: its bin of nearest depth
+  DeviceBuffer<uint16_t> bins_;   // per face slot: its bin of nearest depth (16 bits: 2 bytes per face)
   DeviceBuffer<uint32_t> masks_;  // per chunk of GL_COUNT_CHUNK faces of a range: those in the image, a bit each
   DeviceBuffer<uint32_t> order_, bin_counts_, bin_offsets_;  // faces in the image, front to back
   DeviceBuffer<cl_uint2> order_rects_;                       // their tile rectangles, packed, in that order

@@ -171,7 +171,7 @@ GL_INLINE int4 unpack_rect(const uint2 p) {
 GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint f,
                                __global const real* restrict nodes, const GlFrame fr, __global uint* restrict rect_words,
                                const float depth_lo, const float depth_scale, const uint n_bins,
-                               __global uint* restrict bins, uint* bin, int* exists) {
+                               __global ushort* restrict bins, uint* bin, int* exists) {
   const int ts = fr.tile * fr.spp_side;
   *exists = faces[f].kind != GL_FACE_NONE;
   /* a slot of no face reads node 0 */
@@ -189,7 +189,7 @@ GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint
   rect_words[2 * f + 1] = pack_hi(t);
   const float bf = (face_near_depth(&sc) - depth_lo) * depth_scale;
   *bin = isfinite(bf) ? (uint)clamp(bf, 0.0f, (float)(n_bins - 1)) : 0u;
-  bins[f] = *bin;
+  bins[f] = (ushort)*bin; /* n_bins <= 65536 (host/view_sort.h) */
   r.x0 = keep ? r.x0 : 1;
   r.x1 = keep ? r.x1 : 0;
   return r;
@@ -222,7 +222,7 @@ __kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1)))
 void view_sort_count(__global const GlFace* restrict faces, const uint face_base, const uint n_faces,
                      __global const real* restrict nodes, const GlFrame fr, __global uint2* restrict rects,
                      __global uint* restrict counts, __global uint* restrict stats, const float depth_lo,
-                     const float depth_scale, const uint n_bins, __global uint* restrict bins,
+                     const float depth_scale, const uint n_bins, __global ushort* restrict bins,
                      __global uint* restrict bin_counts, __global uint* restrict areas, const uint mask_base,
                      __global uint* restrict masks) {
   /* per work-item statistics, summed by work-item 0 (no local atomics: on a
@@ -318,7 +318,7 @@ void view_sort_count(__global const GlFace* restrict faces, const uint face_base
    atomic timing; the images do not (every sample's list is sorted by
    SPEC 6's total order), only the sorting work does. */
 __kernel void view_sort_order(const uint face_base, const uint n_faces, const uint mask_base,
-                              __global const uint* masks, __global const uint2* rects, __global const uint* bins,
+                              __global const uint* masks, __global const uint2* rects, __global const ushort* bins,
                               __global const uint* bin_offsets, __global uint* bin_cursors, __global uint* order,
                               __global uint2* order_rects) {
   /* work-item g: the count pass's chunk g, only its faces in the image (the mask) */
