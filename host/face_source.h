@@ -38,7 +38,7 @@ struct NodeSpan {
 struct FacePlacement {
   uint32_t node_first = 0;  // global index of the block's node 0
   uint32_t face_first = 0;  // global index of the block's first face slot
-  uint32_t block = 0;       // global block number (GlFace.block)
+  uint32_t block = 0;       // global block number (GL_META_BLOCK of GlFace.meta)
 };
 
 // A run of a block's face slots, block-local.

@@ -27,8 +27,7 @@ void GeometrySource::build_faces(ClQueue& q, DeviceBuffer<GlFace>& faces, const 
     f.v[1] = at.node_first + v[1];
     f.v[2] = at.node_first + v[2];
     f.v[3] = f.v[2];  // a triangle: the second half has no area
-    f.block = at.block;
-    f.kind = GL_GEOMETRY_KIND(colour_);
+    f.meta = GL_META(at.block, GL_GEOMETRY_KIND(colour_));
   }
   faces.upload_at(q, out, at.face_first, "geometry faces");
 }

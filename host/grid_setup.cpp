@@ -10,7 +10,7 @@ FaceCounts count_faces(const GlFace* faces, size_t n) {
   FaceCounts c;
   c.slots = n;
   for (size_t i = 0; i < n; ++i) {
-    switch (GL_KIND(faces[i].kind)) {
+    switch (GL_META_KIND(faces[i].meta)) {
       case GL_FACE_INTERNAL: ++c.internal; break;
       case GL_FACE_EXTERNAL: ++c.external; break;
       case GL_FACE_WALL: ++c.wall; break;

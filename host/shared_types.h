@@ -9,9 +9,8 @@
 #include "kernels/shared/types.h"
 #include "kernels/shared/view.h"
 
-static_assert(sizeof(GlFace) == 24, "GlFace layout must match the kernels");
-static_assert(offsetof(GlFace, v) == 0 && offsetof(GlFace, block) == 16 && offsetof(GlFace, kind) == 20,
-              "GlFace field offsets");
+static_assert(sizeof(GlFace) == 20, "GlFace layout must match the kernels");
+static_assert(offsetof(GlFace, v) == 0 && offsetof(GlFace, meta) == 16, "GlFace field offsets");
 static_assert(sizeof(GlBlock) == 32, "GlBlock layout must match the kernels");
 static_assert(offsetof(GlBlock, node_offset) == 12 && offsetof(GlBlock, face_offset) == 16 &&
                   offsetof(GlBlock, block) == 20,
@@ -34,8 +33,8 @@ static_assert(sizeof(GlViewD) == 16 * 8 && offsetof(GlViewD, centre) == 9 * 8 &&
                   offsetof(GlViewD, origin) == 14 * 8,
               "double view layout");
 static_assert(GL_WALL_INDEX(GL_WALL_KIND(GL_MAX_WALLS - 1)) == GL_MAX_WALLS - 1 &&
-                  GL_META_WALL(GL_HIT_META(0, GL_WALL_KIND(GL_MAX_WALLS - 1))) == GL_MAX_WALLS - 1,
+                  GL_META_WALL(GL_META(0, GL_WALL_KIND(GL_MAX_WALLS - 1))) == GL_MAX_WALLS - 1,
               "the largest wall index survives the face kind word and the hit meta");
-static_assert(GL_META_BLOCK(GL_HIT_META(GL_MAX_BLOCKS, GL_FACE_EXTERNAL)) == GL_MAX_BLOCKS &&
-                  GL_META_KIND(GL_HIT_META(GL_MAX_BLOCKS, GL_WALL_KIND(5))) == GL_FACE_WALL,
+static_assert(GL_META_BLOCK(GL_META(GL_MAX_BLOCKS, GL_FACE_EXTERNAL)) == GL_MAX_BLOCKS &&
+                  GL_META_KIND(GL_META(GL_MAX_BLOCKS, GL_WALL_KIND(5))) == GL_FACE_WALL,
               "block and kind survive the hit meta");

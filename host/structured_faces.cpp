@@ -107,7 +107,8 @@ void StructuredSource::mark_wall_part(const WallSpec& ws, const std::string&, ui
       GlFace& f = faces[size_t(at + slot - run.first)];
       // A face is a wall when all its nodes lie inside the ranges: its
       // lowest and highest corners bound them.
-      if (in_range(idx) && in_range(far) && GL_KIND(f.kind) == GL_FACE_EXTERNAL) f.kind = GL_WALL_KIND(wall_index);
+      if (in_range(idx) && in_range(far) && GL_META_KIND(f.meta) == GL_FACE_EXTERNAL)
+        f.meta = GL_META(GL_META_BLOCK(f.meta), GL_WALL_KIND(wall_index));
     }
 }
 

@@ -146,7 +146,7 @@ GL_INLINE void setup_tri(__local TriCache* tc, const int q, __local const FaceCh
   }
   tc->tie[q] = tie;
   tc->key[q] = GL_HIT_KEY(face_index, which);
-  tc->meta[q] = GL_HIT_META(f.block, f.kind);
+  tc->meta[q] = f.meta;
 
   /* Sample span inside the tile (conservative by GL_CULL_MARGIN). */
   int spanx = -1, spany = -1;

@@ -67,19 +67,18 @@ __kernel void structured_faces(const GlBlock b, __global const uchar* live, cons
     out.v[1] = n0 + (gl_u32)du0;
     out.v[2] = n0 + (gl_u32)(du0 + du1);
     out.v[3] = n0 + (gl_u32)du1;
-    out.block = b.block;
     const int nlive = lo_live + hi_live;
-    out.kind = nlive == 2 ? GL_FACE_INTERNAL : nlive == 1 ? GL_FACE_EXTERNAL : GL_FACE_NONE;
+    out.meta = GL_META(b.block, nlive == 2 ? GL_FACE_INTERNAL : nlive == 1 ? GL_FACE_EXTERNAL : GL_FACE_NONE);
     faces[slot0 + i] = out;
   }
 }
 
 /* Face kinds counted on the device (a batch's statistics, host/batches.cpp):
-   counts[GL_KIND] += faces of that kind among faces[0, n). Each work-item
+   counts[kind] += faces of that kind among faces[0, n). Each work-item
    sums a strided share privately, then adds once per kind. */
 __kernel void count_face_kinds(__global const GlFace* faces, const ulong n, __global uint* counts) {
   uint c[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  for (ulong f = get_global_id(0); f < n; f += get_global_size(0)) c[GL_KIND(faces[f].kind) & 7]++;
+  for (ulong f = get_global_id(0); f < n; f += get_global_size(0)) c[GL_META_KIND(faces[f].meta) & 7]++;
   for (int k = 0; k < 8; ++k)
     if (c[k]) atomic_add(&counts[k], c[k]);
 }

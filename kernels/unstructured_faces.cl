@@ -172,8 +172,7 @@ __kernel void face_write(const uint n_entries, __global const uint* first, __glo
   f.v[1] = v.y;
   f.v[2] = v.z;
   f.v[3] = v.w;
-  f.block = 0;
-  f.kind = kind[e];
+  f.meta = GL_META(0, kind[e]);
   faces[face_index[e]] = f;
 }
 
@@ -185,6 +184,6 @@ __kernel void place_faces(const uint n_faces, __global const GlFace* local_faces
   if (i >= n_faces) return;
   GlFace f = local_faces[i];
   for (int c = 0; c < 4; ++c) f.v[c] += node_first;
-  f.block = block;
+  f.meta = GL_META(block, GL_META_KIND_WORD(f.meta));
   faces[face_first + i] = f;
 }

@@ -173,7 +173,7 @@ GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint
                                const float depth_lo, const float depth_scale, const uint n_bins,
                                __global ushort* restrict bins, uint* bin, int* exists) {
   const int ts = fr.tile * fr.spp_side;
-  *exists = faces[f].kind != GL_FACE_NONE;
+  *exists = GL_META_KIND(faces[f].meta) != GL_FACE_NONE;
   /* a slot of no face reads node 0 */
   const uint v[4] = {*exists ? faces[f].v[0] : 0u, *exists ? faces[f].v[1] : 0u, *exists ? faces[f].v[2] : 0u,
                      *exists ? faces[f].v[3] : 0u};

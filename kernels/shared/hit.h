@@ -31,10 +31,6 @@ typedef struct {
 #define GL_KEY_FACE(key) ((key) >> 1)
 #define GL_KEY_TRIANGLE(key) ((key) & 1u)
 
-/* meta from a face's block and kind word (GlFace.block, GlFace.kind). */
-#define GL_HIT_META(block, kind_word) (((gl_u32)(block) & 0xffffu) | ((gl_u32)((kind_word) & 0xffff) << 16))
-#define GL_META_BLOCK(meta) ((meta) & 0xffffu)
-#define GL_META_KIND(meta) (((meta) >> 16) & 0xfu)
-#define GL_META_WALL(meta) ((meta) >> 20)
+/* A hit's meta is its face's (GlFace.meta; GL_META and its fields in types.h). */
 
 #endif

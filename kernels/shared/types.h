@@ -51,9 +51,18 @@ typedef uint64_t gl_u64;
    triangle then has no area and no ray crosses it (SPEC 5). */
 typedef struct {
   gl_u32 v[4];
-  gl_u32 block; /* global block number */
-  gl_i32 kind;  /* kind word: GL_FACE_* and the wall index */
+  gl_u32 meta; /* GL_META(block, kind word): the global block number and the kind word, 16 bits each */
 } GlFace;
+
+/* A face's (and an intersection record's, hit.h) meta word: the global
+   block number in bits 0-15 (GL_MAX_BLOCKS), the kind word in bits 16-31:
+   the kind in 16-19, the wall or geometry colour index in 20-31
+   (GL_MAX_WALLS). */
+#define GL_META(block, kind_word) (((gl_u32)(block) & 0xffffu) | ((gl_u32)((kind_word) & 0xffff) << 16))
+#define GL_META_BLOCK(meta) ((meta) & 0xffffu)
+#define GL_META_KIND(meta) (((meta) >> 16) & 0xfu)
+#define GL_META_WALL(meta) ((meta) >> 20)
+#define GL_META_KIND_WORD(meta) ((gl_i32)((meta) >> 16))
 
 /* A structured block, or a slab of its cell layers k0 <= k < k1
    (structured.h), as the face-setup kernel sees it. */

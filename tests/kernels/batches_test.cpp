@@ -192,7 +192,7 @@ TEST(Batches, SlabsOfABlockHoldItsFacesWithTheirKinds) {
       for (uint64_t s = r.first; s < r.first + r.count; ++s, ++at) {
         const GlFace& a = w[size_t(s)];
         const GlFace& c = p[size_t(at)];
-        ASSERT_EQ(c.kind, a.kind) << "slot " << s;
+        ASSERT_EQ(GL_META_KIND_WORD(c.meta), GL_META_KIND_WORD(a.meta)) << "slot " << s;
         for (int v = 0; v < 4; ++v) ASSERT_EQ(uint64_t(c.v[v]) - 7 + nodes.first, uint64_t(a.v[v]) - 100) << "slot " << s;
       }
     EXPECT_EQ(at, slots);

@@ -87,14 +87,14 @@ void compare(const StructuredGrid& g) {
     EXPECT_TRUE((dev[f].v[1] == h.cyclic[1] && dev[f].v[3] == h.cyclic[3]) ||
                 (dev[f].v[1] == h.cyclic[3] && dev[f].v[3] == h.cyclic[1]));
     const int kind = h.live_cells == 2 ? GL_FACE_INTERNAL : h.live_cells == 1 ? GL_FACE_EXTERNAL : GL_FACE_NONE;
-    EXPECT_EQ(dev[f].kind, kind) << "face " << f;
+    EXPECT_EQ(GL_META_KIND(dev[f].meta), uint32_t(kind)) << "face " << f;
     // Family order: within one block, faces come i, then j, then k, each
     // family sorted by lowest node.
     const uint32_t d = dev[f].v[1] - dev[f].v[0], e = dev[f].v[3] - dev[f].v[0];
-    const StructuredBlock& blk = g.blocks[dev[f].block];
+    const StructuredBlock& blk = g.blocks[GL_META_BLOCK(dev[f].meta)];
     const uint32_t si = 1, sj = uint32_t(blk.ni);
     const int family = (std::min(d, e) == si) ? (std::max(d, e) == sj ? 2 : 1) : 0;
-    if (f > 0 && dev[f].block == dev[f - 1].block) {
+    if (f > 0 && GL_META_BLOCK(dev[f].meta) == GL_META_BLOCK(dev[f - 1].meta)) {
       EXPECT_GE(family, prev_family);
       if (family == prev_family) {
         EXPECT_GT(dev[f].v[0], prev_v0);

@@ -105,8 +105,8 @@ void expect_faces_match_reference(const UnstructuredBlock& b) {
     for (int k = 0; k < 4; ++k) {
       ASSERT_EQ(dev[f].v[k], ref[f].nodes[size_t(k)]) << "node " << k << " (faces in order of first use)";
     }
-    ASSERT_EQ(dev[f].kind, ref[f].cells == 2 ? GL_FACE_INTERNAL : GL_FACE_EXTERNAL);
-    ASSERT_EQ(dev[f].block, 0u);
+    ASSERT_EQ(GL_META_KIND(dev[f].meta), uint32_t(ref[f].cells == 2 ? GL_FACE_INTERNAL : GL_FACE_EXTERNAL));
+    ASSERT_EQ(GL_META_BLOCK(dev[f].meta), 0u);
   }
 }
 
@@ -151,7 +151,7 @@ TEST(UnstructuredFacesKernel, TwoTetrahedraShareOneInternalFace) {
   const std::vector<GlFace> f = device_faces(m.b);
   ASSERT_EQ(f.size(), 7u);  // 4 + 4 - 1 shared
   int internal = 0;
-  for (const GlFace& g : f) internal += g.kind == GL_FACE_INTERNAL;
+  for (const GlFace& g : f) internal += GL_META_KIND(g.meta) == GL_FACE_INTERNAL;
   EXPECT_EQ(internal, 1);
   expect_faces_match_reference(m.b);
 }
@@ -209,7 +209,7 @@ TEST(UnstructuredFacesKernel, EveryCellTypeIncludingPrismsQuadraticAndVoxelsMatc
   // hexagon is fanned from the same node and shares three of its triangles.
   const std::vector<GlFace> f = device_faces(p.b);
   int internal = 0;
-  for (const GlFace& g : f) internal += g.kind == GL_FACE_INTERNAL;
+  for (const GlFace& g : f) internal += GL_META_KIND(g.meta) == GL_FACE_INTERNAL;
   EXPECT_EQ(internal, 4 + 3);
 }
 
@@ -230,7 +230,7 @@ TEST(UnstructuredFacesKernel, DegenerateHexahedraGiveTheFacesOfTheirWedges) {
   // sets of distinct nodes with their kind.
   auto faces = [](const std::vector<GlFace>& fs) {
     std::multiset<std::pair<std::set<uint32_t>, uint32_t>> out;
-    for (const GlFace& f : fs) out.insert({{f.v[0], f.v[1], f.v[2], f.v[3]}, uint32_t(f.kind)});
+    for (const GlFace& f : fs) out.insert({{f.v[0], f.v[1], f.v[2], f.v[3]}, uint32_t(GL_META_KIND_WORD(f.meta))});
     return out;
   };
   const auto sa = faces(fa), sb = faces(fb);

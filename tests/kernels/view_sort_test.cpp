@@ -413,7 +413,7 @@ HostSort host_sort(const SortConfig& cfg, const std::vector<GlFace>& faces, cons
   HostSort h;
   h.buckets.resize(size_t(tiles_x) * size_t(tiles_y));
   for (uint32_t f = 0; f < faces.size(); ++f) {
-    if (faces[f].kind == GL_FACE_NONE) continue;
+    if (GL_META_KIND(faces[f].meta) == GL_FACE_NONE) continue;
     double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
     bool front = false, back = false;
     for (int c = 0; c < 4; ++c) {
@@ -554,7 +554,7 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
     const std::array<int, 4> r = unpack(rects[f]);
     auto it = want.rects.find(f);
     if (it == want.rects.end()) {
-      EXPECT_GT(r[0], r[2]) << "face " << f << " (kind " << faces[f].kind << ") must have an empty rect";
+      EXPECT_GT(r[0], r[2]) << "face " << f << " (kind " << GL_META_KIND(faces[f].meta) << ") must have an empty rect";
     } else {
       EXPECT_EQ(r, it->second) << "face " << f << " tile rect";
     }
