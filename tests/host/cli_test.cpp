@@ -599,6 +599,22 @@ TEST(CliSignals, SigintAndSigtermStopALongRenderAndASweepLeavingNoFiles) {
     int sig;
     bool sweep;
   };
+  {
+    // The same kernels built once, small, so that the signal below lands in
+    // the render and not in a kernel build (which no signal interrupts, and
+    // which with PoCL's cache empty and the machine loaded can outlast the
+    // wait; the test then failed by seconds).
+    const std::string warm = temp_dir();
+    write_file(warm + "/t.json", R"({"opacity": [[0, 0], [1, 0.4]]})");
+    for (const bool sweep : {false, true}) {
+      std::vector<std::string> args = {"render", "demo", "-o", warm + "/w_%d.exr", "-q"};
+      if (sweep) args.insert(args.end(), {"--tf", warm + "/t.json", "--tf", warm + "/t.json"});
+      args.insert(args.end(), slow.begin(), slow.end());
+      args.insert(args.end(), {"--set", "image.width=24", "--set", "image.height=24"});
+      const CliResult w = run_gridlight(args);
+      ASSERT_EQ(w.code, 0) << w.describe();
+    }
+  }
   for (const Case c : {Case{SIGINT, false}, Case{SIGTERM, false}, Case{SIGINT, true}}) {
     const std::string base = temp_dir();
     const std::string dir = base + "/out";
