@@ -24,7 +24,9 @@
 #endif
 #define L_SIZE (GL_TILE * GL_TILE)
 #define SPP (GL_SPP_SIDE * GL_SPP_SIDE)
-#define TRIS (2 * GL_CHUNK)
+/* Triangle slots of the cache: two per staged face, rounded up to a multiple
+   of 8 (the edge set-up runs eight at a time, stale slots included). */
+#define TRIS ((2 * GL_CHUNK + 7) / 8 * 8)
 #define TS (GL_TILE * GL_SPP_SIDE) /* tile side in samples */
 
 /* The staged triangles, structure of arrays. Edges k = 0, 1, 2 are (a,b),
@@ -71,125 +73,120 @@ GL_INLINE void sort3(ulong* v) {
    overlap (in front-to-back order the faces of a tile lie all over the face
    list, so each is a cache miss). */
 typedef struct {
-  GlFace face[GL_CHUNK];
-  uint index[GL_CHUNK];
-  real node[GL_CHUNK][4][4]; /* per face, per slot: x, y, z, scalar */
+  GlFace face[TRIS / 2]; /* GL_CHUNK faces, and the slots the set-up of stale triangles reads */
+  uint index[TRIS / 2];
+  real node[TRIS / 2][4][4]; /* per face, per slot: x, y, z, scalar */
 } FaceChunk;
 
 GL_INLINE int top_left(real gx, real gy) { return gx > 0 || (gx == 0 && gy < 0); }
 
-/* Edge setup of triangle `which` of face f into slot q of the cache. */
-GL_INLINE void setup_tri(__local TriCache* tc, const int q, __local const FaceChunk* fc, const int slot,
-                         const int which, const GlFrame fr, const int tile_sx, const int tile_sy) {
-  const GlFace f = fc->face[slot];
-  const uint face_index = fc->index[slot];
-  ulong v[3];
-  v[0] = ((ulong)f.v[0] << 2) | 0;
-  v[1] = ((ulong)f.v[which == 0 ? 1 : 2] << 2) | (which == 0 ? 1 : 2);
-  v[2] = ((ulong)f.v[which == 0 ? 2 : 3] << 2) | (which == 0 ? 2 : 3);
-  sort3(v);
-  real X[3], Y[3], Z[3];
-  for (int c = 0; c < 3; ++c) {
-    __local const real* nd = fc->node[slot][v[c] & 3];
-    X[c] = nd[0];
-    Y[c] = nd[1];
-    Z[c] = nd[2];
-    tc->vs[c][q] = nd[3];
-    tc->vz[c][q] = Z[c];
-    tc->vx[c][q] = X[c];
-    tc->vy[c][q] = Y[c];
-  }
-  const int ea[3] = {0, 1, 0}, eb[3] = {1, 2, 2};
-  const real sgn[3] = {1, 1, -1}; /* cyclic a->b->c->a: edge (a,c) runs backwards */
-  real sigma;
-  real ca[3], cb[3], cc[3], cd[3];
+/* Edge setup of triangle q (face slot q / 2, triangle q & 1) into slot q of
+   the cache. Written without branches, arrays indexed by loop counters or
+   aggregate loads, so that the loop over eight triangles that calls it
+   (stage_chunk) vectorizes: every value is computed and the right one
+   selected, which gives the bits a branch would. */
+GL_INLINE void setup_tri(__local TriCache* restrict tc, const int q, __local const FaceChunk* restrict fc,
+                         const GlFrame fr, const int tile_sx, const int tile_sy) {
+  const int slot = q >> 1, which = q & 1;
+  /* (global node index << 2 | node slot) of the triangle's three nodes, sorted ascending */
+  const ulong k0 = ((ulong)fc->face[slot].v[0] << 2) | 0;
+  const ulong k1 = which == 0 ? (((ulong)fc->face[slot].v[1] << 2) | 1) : (((ulong)fc->face[slot].v[2] << 2) | 2);
+  const ulong k2 = which == 0 ? (((ulong)fc->face[slot].v[2] << 2) | 2) : (((ulong)fc->face[slot].v[3] << 2) | 3);
+  const ulong lo01 = min(k0, k1), hi01 = max(k0, k1);
+  const ulong s0 = min(lo01, k2), s2 = max(hi01, k2), s1 = max(lo01, min(hi01, k2));
+  const int n0 = (int)(s0 & 3), n1 = (int)(s1 & 3), n2 = (int)(s2 & 3);
+  const real X0 = fc->node[slot][n0][0], Y0 = fc->node[slot][n0][1], Z0 = fc->node[slot][n0][2];
+  const real X1 = fc->node[slot][n1][0], Y1 = fc->node[slot][n1][1], Z1 = fc->node[slot][n1][2];
+  const real X2 = fc->node[slot][n2][0], Y2 = fc->node[slot][n2][1], Z2 = fc->node[slot][n2][2];
+  tc->vs[0][q] = fc->node[slot][n0][3];
+  tc->vs[1][q] = fc->node[slot][n1][3];
+  tc->vs[2][q] = fc->node[slot][n2][3];
+  tc->vz[0][q] = Z0;
+  tc->vz[1][q] = Z1;
+  tc->vz[2][q] = Z2;
+  tc->vx[0][q] = X0;
+  tc->vx[1][q] = X1;
+  tc->vx[2][q] = X2;
+  tc->vy[0][q] = Y0;
+  tc->vy[1][q] = Y1;
+  tc->vy[2][q] = Y2;
+  /* edges k = 0, 1, 2: (a, b), (b, c), (a, c); cyclic a->b->c->a, so edge (a, c) runs backwards */
 #ifdef GL_PERSPECTIVE
-  for (int k = 0; k < 3; ++k) {
-    const int a = ea[k], b = eb[k];
-    ca[k] = (Y[a] * Z[b] - Z[a] * Y[b]) * (real)fr.persp_w;
-    cb[k] = (Z[a] * X[b] - X[a] * Z[b]) * (real)fr.persp_h;
-    cc[k] = X[a] * Y[b] - Y[a] * X[b];
-  }
-  const real det = (Y[0] * Z[1] - Z[0] * Y[1]) * X[2] + (Z[0] * X[1] - X[0] * Z[1]) * Y[2] +
-                   (X[0] * Y[1] - Y[0] * X[1]) * Z[2];
-  sigma = det > 0 ? 1 : det < 0 ? -1 : 0;
+  const real ca0 = (Y0 * Z1 - Z0 * Y1) * (real)fr.persp_w, cb0 = (Z0 * X1 - X0 * Z1) * (real)fr.persp_h,
+             cc0 = X0 * Y1 - Y0 * X1;
+  const real ca1 = (Y1 * Z2 - Z1 * Y2) * (real)fr.persp_w, cb1 = (Z1 * X2 - X1 * Z2) * (real)fr.persp_h,
+             cc1 = X1 * Y2 - Y1 * X2;
+  const real ca2 = (Y0 * Z2 - Z0 * Y2) * (real)fr.persp_w, cb2 = (Z0 * X2 - X0 * Z2) * (real)fr.persp_h,
+             cc2 = X0 * Y2 - Y0 * X2;
+  const real det = (Y0 * Z1 - Z0 * Y1) * X2 + (Z0 * X1 - X0 * Z1) * Y2 + (X0 * Y1 - Y0 * X1) * Z2;
+  const real sigma = det > 0 ? (real)1 : det < 0 ? (real)-1 : (real)0;
+  /* o = m (a x + b y - c): store m a, m b, m c (exact negations). */
+  const real m0 = sigma, m1 = sigma, m2 = -sigma;
+  tc->ax[0][q] = m0 * ca0;
+  tc->ay[0][q] = m0 * cb0;
+  tc->dx[0][q] = m0 * cc0;
+  tc->dy[0][q] = 0;
+  tc->ax[1][q] = m1 * ca1;
+  tc->ay[1][q] = m1 * cb1;
+  tc->dx[1][q] = m1 * cc1;
+  tc->dy[1][q] = 0;
+  tc->ax[2][q] = m2 * ca2;
+  tc->ay[2][q] = m2 * cb2;
+  tc->dx[2][q] = m2 * cc2;
+  tc->dy[2][q] = 0;
+  const real gx0 = m0 * ca0, gy0 = m0 * cb0, gx1 = m1 * ca1, gy1 = m1 * cb1, gx2 = m2 * ca2, gy2 = m2 * cb2;
 #else
-  for (int k = 0; k < 3; ++k) {
-    const int a = ea[k], b = eb[k];
-    ca[k] = X[a];
-    cb[k] = Y[a];
-    cc[k] = X[b] - X[a];
-    cd[k] = Y[b] - Y[a];
-  }
-  const real area = cc[0] * (Y[2] - Y[0]) - cd[0] * (X[2] - X[0]);
-  sigma = area > 0 ? 1 : area < 0 ? -1 : 0;
+  const real cc0 = X1 - X0, cd0 = Y1 - Y0, cc1 = X2 - X1, cd1 = Y2 - Y1, cc2 = X2 - X0, cd2 = Y2 - Y0;
+  const real area = cc0 * (Y2 - Y0) - cd0 * (X2 - X0);
+  const real sigma = area > 0 ? (real)1 : area < 0 ? (real)-1 : (real)0;
+  const real m0 = sigma, m1 = sigma, m2 = -sigma;
+  /* o = m (dx (y - ya) - dy (x - xa)) = (m dx)(y - ya) - (m dy)(x - xa) exactly. */
+  tc->ax[0][q] = X0;
+  tc->ay[0][q] = Y0;
+  tc->dx[0][q] = m0 * cc0;
+  tc->dy[0][q] = m0 * cd0;
+  tc->ax[1][q] = X1;
+  tc->ay[1][q] = Y1;
+  tc->dx[1][q] = m1 * cc1;
+  tc->dy[1][q] = m1 * cd1;
+  tc->ax[2][q] = X0;
+  tc->ay[2][q] = Y0;
+  tc->dx[2][q] = m2 * cc2;
+  tc->dy[2][q] = m2 * cd2;
+  const real gx0 = -m0 * cd0, gy0 = m0 * cc0, gx1 = -m1 * cd1, gy1 = m1 * cc1, gx2 = -m2 * cd2, gy2 = m2 * cc2;
 #endif
-  uint tie = 0;
-  for (int k = 0; k < 3; ++k) {
-    const real m = sigma * sgn[k];
-#ifdef GL_PERSPECTIVE
-    /* o = m (a x + b y - c): store m a, m b, m c (exact negations). */
-    tc->ax[k][q] = m * ca[k];
-    tc->ay[k][q] = m * cb[k];
-    tc->dx[k][q] = m * cc[k];
-    tc->dy[k][q] = 0;
-    const real gx = m * ca[k], gy = m * cb[k];
-#else
-    /* o = m (dx (y - ya) - dy (x - xa)) = (m dx)(y - ya) - (m dy)(x - xa) exactly. */
-    tc->ax[k][q] = ca[k];
-    tc->ay[k][q] = cb[k];
-    tc->dx[k][q] = m * cc[k];
-    tc->dy[k][q] = m * cd[k];
-    const real gx = -m * cd[k], gy = m * cc[k];
-#endif
-    if (top_left(gx, gy)) tie |= 1u << k;
-  }
-  tc->tie[q] = tie;
-  tc->key[q] = GL_HIT_KEY(face_index, which);
-  tc->meta[q] = f.meta;
+  tc->tie[q] = (top_left(gx0, gy0) ? 1u : 0u) | (top_left(gx1, gy1) ? 2u : 0u) | (top_left(gx2, gy2) ? 4u : 0u);
+  tc->key[q] = GL_HIT_KEY(fc->index[slot], which);
+  tc->meta[q] = fc->face[slot].meta;
 
   /* Sample span inside the tile (conservative by GL_CULL_MARGIN). */
-  int spanx = -1, spany = -1;
-  if (sigma != 0) {
-    int x0 = 0, y0 = 0, x1 = TS - 1, y1 = TS - 1;
 #ifdef GL_PERSPECTIVE
-    const int straddle = !((Z[0] < 0 && Z[1] < 0 && Z[2] < 0) || (Z[0] > 0 && Z[1] > 0 && Z[2] > 0));
-    if (!straddle) {
-      real xmin = REAL_MAX, xmax = -REAL_MAX, ymin = REAL_MAX, ymax = -REAL_MAX;
-      int ok = 1;
-      for (int c = 0; c < 3; ++c) {
-        const real px = gl_project_x(X[c], Z[c], fr);
-        const real py = gl_project_y(Y[c], Z[c], fr);
-        ok = ok && isfinite(px) && isfinite(py);
-        xmin = fmin(xmin, px); xmax = fmax(xmax, px); ymin = fmin(ymin, py); ymax = fmax(ymax, py);
-      }
-      if (ok) {
+  const int straddle = !((Z0 < 0 && Z1 < 0 && Z2 < 0) || (Z0 > 0 && Z1 > 0 && Z2 > 0));
+  const real px0 = gl_project_x(X0, Z0, fr), py0 = gl_project_y(Y0, Z0, fr);
+  const real px1 = gl_project_x(X1, Z1, fr), py1 = gl_project_y(Y1, Z1, fr);
+  const real px2 = gl_project_x(X2, Z2, fr), py2 = gl_project_y(Y2, Z2, fr);
+  const int ok = isfinite(px0) && isfinite(py0) && isfinite(px1) && isfinite(py1) && isfinite(px2) && isfinite(py2);
+  const int boxed = !straddle && ok; /* else: the whole tile */
+  const real xmin = fmin(fmin(fmin(REAL_MAX, px0), px1), px2), xmax = fmax(fmax(fmax(-REAL_MAX, px0), px1), px2);
+  const real ymin = fmin(fmin(fmin(REAL_MAX, py0), py1), py2), ymax = fmax(fmax(fmax(-REAL_MAX, py0), py1), py2);
 #else
-    {
-      const real xmin = fmin(X[0], fmin(X[1], X[2])), xmax = fmax(X[0], fmax(X[1], X[2]));
-      const real ymin = fmin(Y[0], fmin(Y[1], Y[2])), ymax = fmax(Y[0], fmax(Y[1], Y[2]));
-      {
+  const int boxed = 1;
+  const real xmin = fmin(X0, fmin(X1, X2)), xmax = fmax(X0, fmax(X1, X2));
+  const real ymin = fmin(Y0, fmin(Y1, Y2)), ymax = fmax(Y0, fmax(Y1, Y2));
 #endif
-        real fx0, fx1, fy0, fy1;
-        gl_sample_box(xmin, xmax, ymin, ymax, GL_SPP_SIDE, fr, &fx0, &fx1, &fy0, &fy1);
-        fx0 -= tile_sx;
-        fx1 -= tile_sx;
-        fy0 -= tile_sy;
-        fy1 -= tile_sy;
-        x0 = (int)fmax(fx0, (real)0);
-        y0 = (int)fmax(fy0, (real)0);
-        x1 = (int)fmin(fx1, (real)(TS - 1));
-        y1 = (int)fmin(fy1, (real)(TS - 1));
-        if (fx1 < 0 || fy1 < 0 || fx0 > TS - 1 || fy0 > TS - 1) x1 = -1;
-      }
-    }
-    if (x0 <= x1 && y0 <= y1) {
-      spanx = x0 | (x1 << 16);
-      spany = y0 | (y1 << 16);
-    }
-  }
-  tc->spanx[q] = spanx;
-  tc->spany[q] = spany;
+  real fx0, fx1, fy0, fy1;
+  gl_sample_box(xmin, xmax, ymin, ymax, GL_SPP_SIDE, fr, &fx0, &fx1, &fy0, &fy1);
+  fx0 -= tile_sx;
+  fx1 -= tile_sx;
+  fy0 -= tile_sy;
+  fy1 -= tile_sy;
+  const int outside = fx1 < 0 || fy1 < 0 || fx0 > TS - 1 || fy0 > TS - 1;
+  const int x0 = boxed ? (int)fmax(fx0, (real)0) : 0, y0 = boxed ? (int)fmax(fy0, (real)0) : 0;
+  const int x1 = boxed ? (outside ? -1 : (int)fmin(fx1, (real)(TS - 1))) : TS - 1;
+  const int y1 = boxed ? (int)fmin(fy1, (real)(TS - 1)) : TS - 1;
+  const int live = sigma != 0 && x0 <= x1 && y0 <= y1;
+  tc->spanx[q] = live ? (x0 | (x1 << 16)) : -1;
+  tc->spany[q] = live ? (y0 | (y1 << 16)) : -1;
 }
 
 /* Stages faces refs[first + base ...] (chunk of them) into the cache: one
@@ -208,8 +205,16 @@ GL_INLINE void stage_chunk(__local TriCache* tc, __local FaceChunk* fc, const ui
     for (int c = 0; c < 4; ++c) fc->node[q / 4][q % 4][c] = nodes[4 * n + c];
   }
   barrier(CLK_LOCAL_MEM_FENCE);
-  for (uint q = lid; q < 2 * chunk; q += L_SIZE)
-    setup_tri(tc, (int)q, fc, (int)(q / 2), (int)(q & 1), fr, tf.tile_sx, tf.tile_sy);
+#ifdef GL_EXPERIMENT_NO_SETUP
+  for (uint q = lid; q < 2 * chunk; q += L_SIZE) tc->spanx[q] = -1;
+  return;
+#endif
+  /* Eight triangles per work-item in one loop that vectorizes; past the
+     chunk's last triangle the loop sets up stale slots that no scan reads
+     (TRIS is a multiple of 8; their inputs may be uninitialized local
+     memory, which only their own unread outputs see). */
+  for (uint q8 = 8 * lid; q8 < 2 * chunk; q8 += 8 * L_SIZE)
+    for (int i = 0; i < 8; ++i) setup_tri(tc, (int)q8 + i, fc, fr, tf.tile_sx, tf.tile_sy);
 }
 
 /* The crossing of cached triangle q by the ray of tile sample (sx, sy), from
@@ -465,7 +470,9 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
       barrier(CLK_LOCAL_MEM_FENCE);
       stage_chunk(&tc, &fc, lid, chunk, first + base, refs, faces, nodes, fr, tf);
       barrier(CLK_LOCAL_MEM_FENCE);
+#ifndef GL_EXPERIMENT_NO_SCAN
       for (uint q = lid; q < 2 * chunk; q += L_SIZE) scan_triangle(&tc, (int)q, lcnt, fr, tf);
+#endif
     }
     barrier(CLK_LOCAL_MEM_FENCE);
 
