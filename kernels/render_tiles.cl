@@ -12,7 +12,8 @@
    GL_TWO_PHASE (1: also write per-sample list lengths; 2: store the sorted
    lists instead of compositing; 3: only write the lengths; 4: store the
    sorted lists where an atomic cursor allocates them, writing each sample's
-   length and offset: one pass instead of 3 then 2, for a render in batches). */
+   length and offset: one pass instead of 3 then 2, for a render in batches),
+   GL_SERIAL_WORK_GROUPS (below, at LIST_APPEND). */
 #include "shared/frame.h"
 #include "shared/hit.h"
 #include "shared/real.h"
@@ -44,6 +45,21 @@ typedef struct {
   gl_u32 key[TRIS], meta[TRIS], tie[TRIS];
   int spanx[TRIS], spany[TRIS];  /* sample span in the tile: lo | hi << 16; empty: spanx = -1 */
 } TriCache;
+
+/* A crossing's slot in its sample's list. Work-items of a tile append to
+   the same lists, so in general this is a local atomic. GL_SERIAL_WORK_GROUPS
+   (the host sets it for PoCL's CPU devices): a work-group's work-items run
+   one after another on one thread between barriers, and the scan loop that
+   appends (with loops inside it) is not vectorized across work-items, so a
+   plain increment gives the same counts without the locked instruction,
+   which was 44 % of this kernel's time at depth ~200 (perf, 192^3 shell):
+   it waits for the scattered list stores before it. A lost count would lose
+   a crossing; the image tests against the host reference would show it. */
+#if defined(GL_SERIAL_WORK_GROUPS) && !defined(GL_EXPERIMENT_ATOMIC_APPEND) /* the experiment: atomics anyway */
+#define LIST_APPEND(p) ((*(p))++)
+#else
+#define LIST_APPEND(p) atomic_inc(p)
+#endif
 
 /* Where the tile being rendered lies, and where its samples' lists are. */
 typedef struct {
@@ -314,7 +330,7 @@ GL_INLINE void scan_triangle(__local const TriCache* tc, const int q, __local ui
         /* The local sample index keeps a pixel's samples together. */
         const int px = sx / GL_SPP_SIDE, py = sy / GL_SPP_SIDE;
         const int ls = (py * GL_TILE + px) * SPP + (sy % GL_SPP_SIDE) * GL_SPP_SIDE + (sx % GL_SPP_SIDE);
-        const uint c = atomic_inc(&lcnt[ls]);
+        const uint c = LIST_APPEND(&lcnt[ls]);
         if (c < (uint)fr.capacity) sample_list(tf, ls, fr)[c] = h;
       }
     }
