@@ -355,8 +355,10 @@ class RendererImpl : public RendererBase {
   const std::array<double, 6>& live_box() const override { return box_; }
 
  private:
-  // Device bytes per face slot of the grid in core: the face (24), its view
-  // sort rectangle, depth bin and order (24), about 1.5 bucket references.
+  // Device bytes per face slot of the grid in core: the face (20), its view
+  // sort rectangle and depth bin (10), its front-to-back order entry (12 for
+  // a face in the image), about 1.5 bucket references (6): 48, kept at 56
+  // for a margin (the estimate from before the face and bin shrank).
   static constexpr uint64_t kBytesPerSlot = 56;
 
   // In core when the whole grid's faces, nodes and buckets fit three
