@@ -4,7 +4,6 @@
 #include <sstream>
 
 #include "host/embedded_kernels.h"
-#include "io/huge_pages.h"
 
 namespace gridlight {
 
@@ -215,16 +214,6 @@ void ClRuntime::count_enqueue(const char* call, const std::string& what) {
 void ClRuntime::set_fail_enqueue_at(uint64_t n) {
   enqueues_ = 0;
   fail_enqueue_at_ = n;
-}
-
-void advise_huge_pages(ClQueue& q, cl::Buffer& buffer, size_t bytes, const std::string& what) {
-  if (!q.info().is_cpu || bytes < kHugePageMinBytes) return;
-  q.runtime().count_enqueue("clEnqueueMapBuffer", what);
-  cl_int err = CL_SUCCESS;
-  void* p = q.queue().enqueueMapBuffer(buffer, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, bytes, nullptr, nullptr, &err);
-  if (err != CL_SUCCESS || !p) return;
-  gridlight::advise_huge_pages(p, bytes);
-  cl_check(q.queue().enqueueUnmapMemObject(buffer, p), "clEnqueueUnmapMemObject", what);
 }
 
 void run_1d(ClQueue& q, cl::Kernel& kernel, size_t global, size_t local, const char* kernel_name) {

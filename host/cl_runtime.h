@@ -82,13 +82,6 @@ class ClQueue {
   cl::CommandQueue queue_;
 };
 
-// On a CPU device, whose buffers are host memory: a buffer of at least
-// kHugePageMinBytes (io/huge_pages.h) advised onto transparent huge pages
-// through a map, before any kernel first writes it (its first touch then
-// runs ~2.6x faster on this project's VMs). Elsewhere, and where the map
-// fails, nothing changes: it is an advice.
-void advise_huge_pages(ClQueue& q, cl::Buffer& buffer, size_t bytes, const std::string& what);
-
 // A device buffer of `count` elements of T.
 template <class T>
 class DeviceBuffer {
@@ -101,7 +94,6 @@ class DeviceBuffer {
     cl_int err = CL_SUCCESS;
     buffer_ = cl::Buffer(q.runtime().context(), flags, bytes, nullptr, &err);
     cl_check(err, "clCreateBuffer", what);
-    advise_huge_pages(q, buffer_, bytes, what);
   }
   DeviceBuffer(ClQueue& q, const std::vector<T>& host, const std::string& what,
                cl_mem_flags flags = CL_MEM_READ_WRITE)

@@ -4,9 +4,11 @@
 // VMs this project is measured on runs at ~1.5 GB/s per thread; on 2 MiB
 // pages it runs at ~4 GB/s (bench/README.md, "Scale, fourth round"). An
 // advice only: where the kernel has THP off, or on other systems, nothing
-// changes. Used for arrays that are filled densely (coordinates, solution
-// variables, face lists), not for sparse scratch, where a touched huge page
-// would commit 2 MiB for a few bytes.
+// changes. Used for the reader's arrays, which are filled densely (node
+// coordinates, solution variables). Not for the device buffers of a CPU
+// device: advised the same way (through a map), they made a 192^3 first
+// frame's set-up ~10 % faster but the 10^8-cell grid's warm frames in
+// batches 3-6 s slower (bench/README.md, "Scale, fourth round").
 #include <cstddef>
 #include <vector>
 
