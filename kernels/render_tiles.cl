@@ -72,17 +72,6 @@ GL_INLINE __global Hit* sample_list(const TileFrame tf, const int ls, const GlFr
   return tf.lists + (size_t)ls * GL_LIST_STRIDE(fr.capacity);
 }
 
-/* Sorts three (global node index << 2 | node slot) keys ascending. */
-GL_INLINE void sort3(ulong* v) {
-  for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2 - i; ++j)
-      if (v[j] > v[j + 1]) {
-        const ulong t = v[j];
-        v[j] = v[j + 1];
-        v[j + 1] = t;
-      }
-}
-
 /* A chunk of a tile's faces gathered from global memory before their edge
    setup: the face records and their four nodes. Gathering first, in short
    loops whose loads do not wait on each other, lets the loads of many faces
