@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <thread>
-#include <vector>
+
+#include "io/parallel.h"
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
@@ -29,7 +29,7 @@ void populate_in_parallel(const void* p, size_t bytes) {
   constexpr uintptr_t kPage = uintptr_t(4) << 10, kHuge = uintptr_t(2) << 20;
   const uintptr_t a = reinterpret_cast<uintptr_t>(p) & ~(kPage - 1);
   const uintptr_t b = reinterpret_cast<uintptr_t>(p) + bytes;
-  const unsigned threads = std::min<unsigned>(std::max(1u, std::thread::hardware_concurrency()), 16);
+  const unsigned threads = io_threads();
   // Ranges split on huge-page bounds, so no huge page is faulted by two threads.
   const uintptr_t base = a & ~(kHuge - 1);
   const uintptr_t step = ((b - base) / threads + kHuge - 1) & ~(kHuge - 1);
@@ -38,10 +38,7 @@ void populate_in_parallel(const void* p, size_t bytes) {
     const uintptr_t hi = std::min(b, base + (t + 1) * step);
     if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), size_t(hi - lo), MADV_POPULATE_WRITE);  // a failure: faulted later
   };
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(populate, t);
-  populate(0);
-  for (std::thread& th : pool) th.join();
+  run_on_threads(threads, populate);
 #else
   (void)p;
   (void)bytes;

@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cctype>
 #include <sstream>
-#include <thread>
 #include <vector>
 
 #include "gridlight/error.h"
+#include "io/parallel.h"
 #include "io/plot3d_detail.h"
 
 namespace gridlight {
@@ -427,15 +427,11 @@ bool Source::reals(int64_t pos, int64_t n, double* out) const {
   };
   // Large runs on every core: the conversion, not the file, is the cost
   // once the file is in the page cache.
-  const unsigned threads = std::min<unsigned>(std::max(1u, std::thread::hardware_concurrency()), 16);
+  const unsigned threads = io_threads();
   if (n < (int64_t(1) << 17) || threads == 1) return run(0, n);
-  std::vector<std::thread> pool;
   std::vector<char> ok(threads, 1);
   const int64_t step = (n + threads - 1) / threads;
-  for (unsigned t = 1; t < threads; ++t)
-    pool.emplace_back([&, t] { ok[t] = run(std::min(n, t * step), std::min(n, (t + 1) * step)); });
-  ok[0] = run(0, std::min(n, step));
-  for (std::thread& th : pool) th.join();
+  run_on_threads(threads, [&](unsigned t) { ok[t] = run(std::min(n, t * step), std::min(n, (t + 1) * step)); });
   return std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
 }
 
