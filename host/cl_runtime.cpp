@@ -216,6 +216,11 @@ void ClRuntime::set_fail_enqueue_at(uint64_t n) {
   fail_enqueue_at_ = n;
 }
 
+std::string serial_work_groups_option(const DeviceInfo& info) {
+  const bool serial = info.is_cpu && info.platform.find("Portable Computing Language") != std::string::npos;
+  return serial ? " -DGL_SERIAL_WORK_GROUPS" : "";
+}
+
 void run_1d(ClQueue& q, cl::Kernel& kernel, size_t global, size_t local, const char* kernel_name) {
   if (global == 0) return;
   q.runtime().count_enqueue("clEnqueueNDRangeKernel", kernel_name);

@@ -167,6 +167,12 @@ cl::Program build_program(ClRuntime& rt, const std::string& name, const std::str
 // Local memory one work-group of `kernel` needs (CL_KERNEL_LOCAL_MEM_SIZE).
 uint64_t kernel_local_memory(ClRuntime& rt, const cl::Kernel& kernel, const char* kernel_name);
 
+// " -DGL_SERIAL_WORK_GROUPS" for a device that runs a work-group's
+// work-items one after another on one thread between barriers (PoCL's CPU
+// devices), else "": the kernels' counts shared in a work-group then need no
+// locked instruction (GL_GROUP_INC, kernels/shared/view.h).
+std::string serial_work_groups_option(const DeviceInfo& info);
+
 // Enqueues a 1D range of `global` items (rounded up to `local` when local > 0).
 void run_1d(ClQueue& q, cl::Kernel& kernel, size_t global, size_t local, const char* kernel_name);
 

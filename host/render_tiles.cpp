@@ -68,13 +68,10 @@ void TileRenderer<Real>::configure(int tile, int q, const std::string& geometry,
                      " work-items per tile exceed the limit of " + std::to_string(max_items) + " on " + info.name +
                      " (use a tile of at most " + std::to_string(int(std::sqrt(double(max_items)))) + ")");
   const int chunk = int(std::min<size_t>(128, std::max<size_t>(1, L / 2)));
-  // PoCL's CPU devices run a work-group's work-items one after another on
-  // one thread (kernels/render_tiles.cl, GL_SERIAL_WORK_GROUPS): the
-  // per-sample list counts then need no locked instruction.
-  const bool serial_groups = info.is_cpu && info.platform.find("Portable Computing Language") != std::string::npos;
+  // Where a work-group's work-items run one after another, the per-sample
+  // list counts need no locked instruction (kernels/render_tiles.cl).
   const std::string options = "-DGL_TILE=" + std::to_string(tile) + " -DGL_SPP_SIDE=" + std::to_string(q) +
-                              " -DGL_CHUNK=" + std::to_string(chunk) + (serial_groups ? " -DGL_SERIAL_WORK_GROUPS" : "") +
-                              geometry;
+                              " -DGL_CHUNK=" + std::to_string(chunk) + serial_work_groups_option(info) + geometry;
   if (options != options_) {
     cl::Kernel k = q_.runtime().kernel("render_tiles", "render_tiles", options);
     // The kernel's local memory (its triangle cache and per-sample list

@@ -11,19 +11,34 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 }  // namespace
 
-ViewSort::ViewSort(ClQueue& q, uint64_t face_slots) : q_(q) {
+ChunkPlan plan_chunks(const std::vector<BlockRange>& blocks, uint32_t min_stripe_chunks) {
+  ChunkPlan p;
+  for (const BlockRange& b : blocks) {
+    p.ranges.push_back(cl_uint4{{b.face_first, b.face_count, p.chunks, 0}});
+    p.chunks += gl_count_chunks(b.face_count);
+  }
+  const uint32_t m = std::max<uint32_t>(1, min_stripe_chunks);
+  const uint32_t want = std::clamp<uint32_t>((p.chunks + m - 1) / m, 1, ViewSort::kMaxStripes);
+  p.stripe_chunks = std::max<uint32_t>(1, (p.chunks + want - 1) / want);
+  p.stripes = std::max<uint32_t>(1, (p.chunks + p.stripe_chunks - 1) / p.stripe_chunks);
+  return p;
+}
+
+ViewSort::ViewSort(ClQueue& q, uint64_t face_slots, uint32_t min_stripe_chunks)
+    : q_(q), min_stripe_chunks_(min_stripe_chunks) {
   rects_ = DeviceBuffer<cl_uint2>(q, size_t(face_slots), "face tile rectangles");
   bins_ = DeviceBuffer<uint16_t>(q, size_t(face_slots), "face depth bins");
-  bin_counts_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin counts");
-  bin_offsets_ = DeviceBuffer<uint32_t>(q, kDepthBins, "depth bin offsets");
+  bin_counts_ = DeviceBuffer<uint32_t>(q, size_t(kDepthBins) * kMaxStripes, "depth bin counts");
+  bin_offsets_ = DeviceBuffer<uint32_t>(q, size_t(kDepthBins) * kMaxStripes, "depth bin offsets");
   stats_ = DeviceBuffer<uint32_t>(q, 4, "view sort statistics");
 }
 
 void ViewSort::set_geometry(const std::string& geometry_options) {
   if (count_() && geometry_options == geometry_) return;
   geometry_ = geometry_options;
-  count_ = q_.runtime().kernel("view_sort", "view_sort_count", geometry_);
-  order_kernel_ = q_.runtime().kernel("view_sort", "view_sort_order", geometry_);
+  const std::string options = geometry_ + serial_work_groups_option(q_.info());
+  count_ = q_.runtime().kernel("view_sort", "view_sort_count", options);
+  order_kernel_ = q_.runtime().kernel("view_sort", "view_sort_order", options);
   fill_ = q_.runtime().kernel("view_sort", "view_sort_fill", geometry_);
 }
 
@@ -43,21 +58,16 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
   auto t = Clock::now();
   counts_.fill(q_, 0, "tile face counts");
   stats_.fill(q_, 0, "view sort statistics");
-  bin_counts_.fill(q_, 0, "depth bin counts");
   areas_.fill(q_, 0, "tile box areas");
   const float depth_scale = depth_hi > depth_lo ? float(double(kDepthBins) / (double(depth_hi) - double(depth_lo))) : 0.0f;
-  // Where each range's chunk masks start (mask_base[i + 1] - mask_base[i]:
-  // its chunks, and the passes' work-items).
-  std::vector<uint32_t> mask_base = {0};
-  for (const BlockRange& b : blocks) mask_base.push_back(mask_base.back() + gl_count_chunks(b.face_count));
-  masks_.grow(q_, std::max<size_t>(mask_base.back(), 1), "face chunk masks");
-  for (size_t i = 0; i < blocks.size(); ++i) {
-    const BlockRange& b = blocks[i];
-    set_args(count_, "view_sort_count", faces, cl_uint(b.face_first), cl_uint(b.face_count), nodes, fr, rects_,
-             counts_, stats_, depth_lo, depth_scale, cl_uint(kDepthBins), bins_, bin_counts_, areas_,
-             cl_uint(mask_base[i]), masks_);
-    run_1d(q_, count_, mask_base[i + 1] - mask_base[i], 128, "view_sort_count");
-  }
+  // One launch over every range's chunks; the stripes write every bin count.
+  const ChunkPlan plan = plan_chunks(blocks, min_stripe_chunks_);
+  masks_.grow(q_, std::max<size_t>(plan.chunks, 1), "face chunk masks");
+  ranges_.grow(q_, std::max<size_t>(plan.ranges.size(), 1), "view sort face ranges");
+  if (!plan.ranges.empty()) ranges_.upload(q_, plan.ranges, "view sort face ranges");
+  set_args(count_, "view_sort_count", faces, ranges_, cl_uint(plan.ranges.size()), plan.chunks, plan.stripe_chunks,
+           nodes, fr, rects_, counts_, stats_, depth_lo, depth_scale, bins_, bin_counts_, areas_, masks_);
+  run_1d(q_, count_, size_t(plan.stripes) * GL_COUNT_GROUP, GL_COUNT_GROUP, "view_sort_count");
   q_.finish("view_sort_count");
   r.t_count = ms_since(t);
 
@@ -65,7 +75,7 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
   // (a counting sort by nearest depth: count per bin, scan, scatter).
   t = Clock::now();
   exclusive_scan(q_, counts_, offsets_, n_tiles);
-  exclusive_scan(q_, bin_counts_, bin_offsets_, kDepthBins);
+  exclusive_scan(q_, bin_counts_, bin_offsets_, size_t(kDepthBins) * plan.stripes);
   const std::vector<uint32_t> stats = stats_.download(q_, "view sort statistics");
   r.faces_in_image = stats[0];
   r.references = stats[2];
@@ -80,13 +90,9 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
     order_ = DeviceBuffer<uint32_t>(q_, n, "face depth order");
     order_rects_ = DeviceBuffer<cl_uint2>(q_, n, "face depth order rectangles");
   }
-  bin_counts_.fill(q_, 0, "depth bin cursors");
-  for (size_t i = 0; i < blocks.size(); ++i) {
-    const BlockRange& b = blocks[i];
-    set_args(order_kernel_, "view_sort_order", cl_uint(b.face_first), cl_uint(b.face_count), cl_uint(mask_base[i]),
-             masks_, rects_, bins_, bin_offsets_, bin_counts_, order_, order_rects_);
-    run_1d(q_, order_kernel_, mask_base[i + 1] - mask_base[i], 0, "view_sort_order");
-  }
+  set_args(order_kernel_, "view_sort_order", ranges_, cl_uint(plan.ranges.size()), plan.chunks, plan.stripe_chunks,
+           masks_, rects_, bins_, bin_offsets_, order_, order_rects_);
+  run_1d(q_, order_kernel_, size_t(plan.stripes) * GL_COUNT_GROUP, GL_COUNT_GROUP, "view_sort_order");
   {
     const std::vector<uint32_t> areas = areas_.download(q_, "tile box areas");
     const double ts = double(fr.tile) * double(fr.spp_side);

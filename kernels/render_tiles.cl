@@ -47,18 +47,16 @@ typedef struct {
 } TriCache;
 
 /* A crossing's slot in its sample's list. Work-items of a tile append to
-   the same lists, so in general this is a local atomic. GL_SERIAL_WORK_GROUPS
-   (the host sets it for PoCL's CPU devices): a work-group's work-items run
-   one after another on one thread between barriers, and the scan loop that
-   appends (with loops inside it) is not vectorized across work-items, so a
-   plain increment gives the same counts without the locked instruction,
-   which was 44 % of this kernel's time at depth ~200 (perf, 192^3 shell):
-   it waits for the scattered list stores before it. A lost count would lose
-   a crossing; the image tests against the host reference would show it. */
-#if defined(GL_SERIAL_WORK_GROUPS) && !defined(GL_EXPERIMENT_ATOMIC_APPEND) /* the experiment: atomics anyway */
-#define LIST_APPEND(p) ((*(p))++)
-#else
+   the same lists: GL_GROUP_INC (shared/view.h), a local atomic except where
+   a work-group's work-items run one after another (GL_SERIAL_WORK_GROUPS);
+   the scan loop that appends (with loops inside it) is not vectorized
+   across work-items. The locked instruction was 44 % of this kernel's time
+   at depth ~200 (perf, 192^3 shell). A lost count would lose a crossing;
+   the image tests against the host reference would show it. */
+#ifdef GL_EXPERIMENT_ATOMIC_APPEND /* the experiment: atomics anyway */
 #define LIST_APPEND(p) atomic_inc(p)
+#else
+#define LIST_APPEND(p) GL_GROUP_INC(p)
 #endif
 
 /* Where the tile being rendered lies, and where its samples' lists are. */

@@ -160,18 +160,54 @@ GL_INLINE int4 unpack_rect(const uint2 p) {
   return (int4)((int)(p.x & 0xffffu), (int)(p.x >> 16), (int)(p.y & 0xffffu), (int)(p.y >> 16));
 }
 
-/* The count pass's work-group size (the host launches it so); each of its
-   work-items takes a chunk of GL_COUNT_CHUNK faces (shared/view.h). */
-#define GL_COUNT_GROUP 128
+/* The count and order passes share one division of the work: the face
+   ranges' chunks of GL_COUNT_CHUNK faces, numbered across the ranges in
+   order, go in stripes of stripe_chunks consecutive chunks, one stripe per
+   work-group, whose work-items take its chunks in turn. ranges[r]: x its
+   first face, y its face count, z its first chunk (ranges in chunk order). */
+
+/* Work-item lid's chunks of stripe s: [*begin, end) in steps of *step.
+   Where a work-group's work-items run one after another (a CPU), each takes
+   a run of consecutive chunks, so that the group walks its stripe in order
+   (neighbouring faces share nodes: in the cache still); elsewhere they take
+   chunks in turn (neighbouring work-items, neighbouring chunks). */
+GL_INLINE uint stripe_chunks_of(const uint s, const uint lid, const uint n_chunks, const uint stripe_chunks,
+                                uint* begin, uint* step) {
+  const uint end = min(n_chunks, (s + 1) * stripe_chunks);
+#ifdef GL_SERIAL_WORK_GROUPS
+  const uint per = (stripe_chunks + GL_COUNT_GROUP - 1) / GL_COUNT_GROUP;
+  *begin = s * stripe_chunks + lid * per;
+  *step = 1;
+  return min(end, *begin + per);
+#else
+  *begin = s * stripe_chunks + lid;
+  *step = GL_COUNT_GROUP;
+  return end;
+#endif
+}
+
+/* The range of chunk c: the last r with ranges[r].z <= c (an empty range
+   shares its z with the next, and holds no chunk). */
+GL_INLINE uint chunk_range(__global const uint4* ranges, const uint n_ranges, const uint c) {
+  uint lo = 0, hi = n_ranges; /* ranges[lo].z <= c, and ranges[hi].z > c where hi < n_ranges */
+  while (hi - lo > 1) {
+    const uint mid = (lo + hi) / 2;
+    if (ranges[mid].z <= c)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return lo;
+}
 
 /* The count pass's screen box and cull of face f: writes its tile
    rectangle (empty when culled) and depth bin, and returns its sample
-   rectangle (empty when culled) and bin for the atomics. Scalar loads and
+   rectangle (empty when culled) and bin for the counts. Scalar loads and
    stores only: the loop over a chunk that calls it vectorizes. */
 GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint f,
                                __global const real* restrict nodes, const GlFrame fr, __global uint* restrict rect_words,
-                               const float depth_lo, const float depth_scale, const uint n_bins,
-                               __global ushort* restrict bins, uint* bin, int* exists) {
+                               const float depth_lo, const float depth_scale, __global ushort* restrict bins, uint* bin,
+                               int* exists) {
   const int ts = fr.tile * fr.spp_side;
   *exists = GL_META_KIND(faces[f].meta) != GL_FACE_NONE;
   /* a slot of no face reads node 0 */
@@ -188,8 +224,8 @@ GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint
   rect_words[2 * f] = pack_lo(t);
   rect_words[2 * f + 1] = pack_hi(t);
   const float bf = (face_near_depth(&sc) - depth_lo) * depth_scale;
-  *bin = isfinite(bf) ? (uint)clamp(bf, 0.0f, (float)(n_bins - 1)) : 0u;
-  bins[f] = (ushort)*bin; /* n_bins <= 65536 (host/view_sort.h) */
+  *bin = isfinite(bf) ? (uint)clamp(bf, 0.0f, (float)(GL_DEPTH_BINS - 1)) : 0u;
+  bins[f] = (ushort)*bin; /* GL_DEPTH_BINS <= 65536 (host/view_sort.h) */
   r.x0 = keep ? r.x0 : 1;
   r.x1 = keep ? r.x1 : 0;
   return r;
@@ -201,57 +237,67 @@ GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint
    tile's mean list length before the coverage test, which the renderer
    sizes its lists by), and, for a face in the image, its bin
    of nearest depth (bins[f]; written for every face) and one count in that
-   bin: bin (d - depth_lo) * depth_scale of n_bins, clamped, where the host
-   spans the data's depth range with the bins. stats: [0] faces in image,
-   [1] faces culled, [2] references; summed per work-group in local memory
-   first, so the shared counters see one atomic per group, not per face.
-   Work-item g takes GL_COUNT_CHUNK faces from face_base + g * GL_COUNT_CHUNK,
-   of the n_faces from face_base (the host launches
-   gl_count_chunks(n_faces) work-items): first their boxes and culls,
-   in a loop that vectorizes on a CPU when the chunk is whole, then the
-   atomics of the faces kept, one by one. masks[mask_base + g]: bit c set
-   when the chunk's face c is in the image (for the order pass). */
+   bin: bin (d - depth_lo) * depth_scale of GL_DEPTH_BINS, clamped, where
+   the host spans the data's depth range with the bins. The bin counts are
+   kept per work-group (stripe s of S) in local memory and written out
+   whole, bin_counts[b * S + s]: no atomics, and an exclusive scan of them
+   gives each stripe its own run of every bin for the order pass. stats:
+   [0] faces in image, [1] faces culled, [2] references; summed per
+   work-group first, so the shared counters see one atomic per group, not
+   per face. A work-item takes a chunk: first its boxes and culls, in a loop
+   that vectorizes on a CPU when the chunk is whole, then the counts of the
+   faces kept, one by one. masks[chunk]: bit c set when the chunk's face c
+   is in the image (for the order pass). */
 #if GL_COUNT_CHUNK > 32
 #error "a chunk's faces in the image are one 32-bit mask"
+#endif
+#if GL_DEPTH_BINS > 65536
+#error "a face's depth bin is stored in 16 bits"
 #endif
 /* The vectorize_width hint below is for PoCL's work-group compile; clang's
    own first pass cannot apply it and would say so on every kernel build. */
 #pragma clang diagnostic push
 #pragma clang diagnostic ignored "-Wpass-failed"
 __kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1)))
-void view_sort_count(__global const GlFace* restrict faces, const uint face_base, const uint n_faces,
+void view_sort_count(__global const GlFace* restrict faces, __global const uint4* restrict ranges,
+                     const uint n_ranges, const uint n_chunks, const uint stripe_chunks,
                      __global const real* restrict nodes, const GlFrame fr, __global uint2* restrict rects,
                      __global uint* restrict counts, __global uint* restrict stats, const float depth_lo,
-                     const float depth_scale, const uint n_bins, __global ushort* restrict bins,
-                     __global uint* restrict bin_counts, __global uint* restrict areas, const uint mask_base,
-                     __global uint* restrict masks) {
+                     const float depth_scale, __global ushort* restrict bins, __global uint* restrict bin_counts,
+                     __global uint* restrict areas, __global uint* restrict masks) {
   /* per work-item statistics, summed by work-item 0 (no local atomics: on a
      CPU each is a locked instruction, three per face) */
   __local uint l_stats[3][GL_COUNT_GROUP];
+  __local uint l_bins[GL_DEPTH_BINS];
+  const uint lid = (uint)get_local_id(0), s = (uint)get_group_id(0), S = (uint)get_num_groups(0);
+  for (uint b = lid; b < GL_DEPTH_BINS; b += GL_COUNT_GROUP) l_bins[b] = 0;
+  barrier(CLK_LOCAL_MEM_FENCE);
   uint in_image = 0, culled = 0, refs = 0;
-  const uint first = (uint)get_global_id(0) * GL_COUNT_CHUNK;
-  if (first < n_faces) {
-    const int ts = fr.tile * fr.spp_side;
-    const uint f0 = face_base + first;
-    const int n = (int)min((uint)GL_COUNT_CHUNK, n_faces - first);
+  const int ts = fr.tile * fr.spp_side;
+  __global uint* restrict rect_words = (__global uint*)rects;
+  uint chunk0, step;
+  const uint chunk_end = stripe_chunks_of(s, lid, n_chunks, stripe_chunks, &chunk0, &step);
+  for (uint chunk = chunk0; chunk < chunk_end; chunk += step) {
+    const uint4 range = ranges[chunk_range(ranges, n_ranges, chunk)];
+    const uint first = (chunk - range.z) * GL_COUNT_CHUNK;
+    const uint f0 = range.x + first;
+    const int n = (int)min((uint)GL_COUNT_CHUNK, range.y - first);
     IndexRect rect[GL_COUNT_CHUNK]; /* sample rectangle of each face kept, else empty */
     uint bin[GL_COUNT_CHUNK];
     int exists[GL_COUNT_CHUNK];
-    __global uint* restrict rect_words = (__global uint*)rects;
     if (n == GL_COUNT_CHUNK) {
 #pragma clang loop vectorize_width(8)
       for (int c = 0; c < GL_COUNT_CHUNK; ++c)
-        rect[c] = count_face(faces, f0 + (uint)c, nodes, fr, rect_words, depth_lo, depth_scale, n_bins, bins,
-                             &bin[c], &exists[c]);
+        rect[c] = count_face(faces, f0 + (uint)c, nodes, fr, rect_words, depth_lo, depth_scale, bins, &bin[c],
+                             &exists[c]);
     } else {
       for (int c = 0; c < n; ++c)
-        rect[c] = count_face(faces, f0 + (uint)c, nodes, fr, rect_words, depth_lo, depth_scale, n_bins, bins,
-                             &bin[c], &exists[c]);
+        rect[c] = count_face(faces, f0 + (uint)c, nodes, fr, rect_words, depth_lo, depth_scale, bins, &bin[c],
+                             &exists[c]);
     }
     /* The kept faces' tile counts, box areas and depth bins. Neighbouring
        faces of a chunk mostly fall in one tile: a run of them adds its
-       counts in one atomic each (a locked instruction on a CPU). Their depth
-       bins mostly differ (a cell spans tens of bins). */
+       counts in one atomic each (a locked instruction on a CPU). */
     int run_tile = -1;
     uint run_faces = 0, run_area = 0, kept = 0;
     for (int c = 0; c < n; ++c) {
@@ -262,7 +308,7 @@ void view_sort_count(__global const GlFace* restrict faces, const uint face_base
       }
       in_image += 1;
       kept |= 1u << c;
-      atomic_inc(&bin_counts[bin[c]]);
+      GL_GROUP_INC(&l_bins[bin[c]]);
       const int tx0 = r.x0 / ts, ty0 = r.y0 / ts, tx1 = r.x1 / ts, ty1 = r.y1 / ts;
       refs += (uint)((tx1 - tx0 + 1) * (ty1 - ty0 + 1));
       if (tx0 == tx1 && ty0 == ty1) { /* one tile: the box lies inside it */
@@ -292,16 +338,16 @@ void view_sort_count(__global const GlFace* restrict faces, const uint face_base
       atomic_add(&counts[run_tile], run_faces);
       atomic_add(&areas[run_tile], run_area);
     }
-    masks[mask_base + get_global_id(0)] = kept;
+    masks[chunk] = kept;
   }
-  const uint lid = get_local_id(0);
   l_stats[0][lid] = in_image;
   l_stats[1][lid] = culled;
   l_stats[2][lid] = refs;
   barrier(CLK_LOCAL_MEM_FENCE);
+  for (uint b = lid; b < GL_DEPTH_BINS; b += GL_COUNT_GROUP) bin_counts[b * S + s] = l_bins[b];
   if (lid == 0) {
     uint sum[3] = {0, 0, 0};
-    for (uint i = 0; i < get_local_size(0); ++i)
+    for (uint i = 0; i < GL_COUNT_GROUP; ++i)
       for (int k = 0; k < 3; ++k) sum[k] += l_stats[k][i];
     atomic_add(&stats[0], sum[0]);
     atomic_add(&stats[1], sum[1]);
@@ -313,25 +359,40 @@ void view_sort_count(__global const GlFace* restrict faces, const uint face_base
 
 /* Front-to-back order of the faces in the image (thesis 5.4's coherence:
    a tile's faces in this order make each sample's crossings arrive nearly
-   sorted): a counting sort by depth bin. The count pass counted per bin, a
-   scan allocated; this pass scatters. The order inside a bin depends on
-   atomic timing; the images do not (every sample's list is sorted by
-   SPEC 6's total order), only the sorting work does. */
-__kernel void view_sort_order(const uint face_base, const uint n_faces, const uint mask_base,
-                              __global const uint* masks, __global const uint2* rects, __global const ushort* bins,
-                              __global const uint* bin_offsets, __global uint* bin_cursors, __global uint* order,
-                              __global uint2* order_rects) {
-  /* work-item g: the count pass's chunk g, only its faces in the image (the mask) */
-  const uint first = (uint)get_global_id(0) * GL_COUNT_CHUNK;
-  if (first >= n_faces) return;
-  const uint mask = masks[mask_base + get_global_id(0)];
-  const uint f0 = face_base + first;
-  for (int c = 0; c < GL_COUNT_CHUNK; ++c) {
-    if (!((mask >> c) & 1u)) continue;
-    const uint f = f0 + (uint)c, b = bins[f];
-    const uint i = bin_offsets[b] + atomic_inc(&bin_cursors[b]);
-    order[i] = f;
-    order_rects[i] = rects[f]; /* beside it, so the fill reads both in sequence */
+   sorted): a counting sort by depth bin. The count pass counted per bin
+   and stripe, a scan allocated (bin-major: bin b's faces of stripe s start
+   at bin_offsets[b * S + s]); this pass scatters, over the count pass's
+   stripes, with a local cursor per bin: no global atomic (on a CPU a
+   locked instruction that waited for the scattered stores before it, 86 %
+   of this kernel's time at depth ~200). The order inside a bin is that of
+   the work-items' turns in a stripe (fixed where they run one after
+   another, as on a CPU; else timing); the images do not depend on it
+   (every sample's list is sorted by SPEC 6's total order), only the
+   sorting work does. */
+__kernel __attribute__((reqd_work_group_size(GL_COUNT_GROUP, 1, 1)))
+void view_sort_order(__global const uint4* restrict ranges, const uint n_ranges, const uint n_chunks,
+                     const uint stripe_chunks, __global const uint* restrict masks,
+                     __global const uint2* restrict rects, __global const ushort* restrict bins,
+                     __global const uint* restrict bin_offsets, __global uint* restrict order,
+                     __global uint2* restrict order_rects) {
+  __local uint l_cursor[GL_DEPTH_BINS];
+  const uint lid = (uint)get_local_id(0), s = (uint)get_group_id(0), S = (uint)get_num_groups(0);
+  for (uint b = lid; b < GL_DEPTH_BINS; b += GL_COUNT_GROUP) l_cursor[b] = bin_offsets[b * S + s];
+  barrier(CLK_LOCAL_MEM_FENCE);
+  uint chunk0, step;
+  const uint chunk_end = stripe_chunks_of(s, lid, n_chunks, stripe_chunks, &chunk0, &step);
+  for (uint chunk = chunk0; chunk < chunk_end; chunk += step) {
+    const uint mask = masks[chunk];
+    if (!mask) continue;
+    const uint4 range = ranges[chunk_range(ranges, n_ranges, chunk)];
+    const uint f0 = range.x + (chunk - range.z) * GL_COUNT_CHUNK;
+    for (int c = 0; c < GL_COUNT_CHUNK; ++c) {
+      if (!((mask >> c) & 1u)) continue;
+      const uint f = f0 + (uint)c;
+      const uint i = GL_GROUP_INC(&l_cursor[bins[f]]);
+      order[i] = f;
+      order_rects[i] = rects[f]; /* beside it, so the fill reads both in sequence */
+    }
   }
 }
 

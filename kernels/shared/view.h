@@ -47,11 +47,34 @@ typedef struct {
 #define GL_EXACT_CULL_SAMPLES 4
 #endif
 
-/* Faces per work-item of the view sort's count and order passes
-   (kernels/view_sort.cl): a range of n faces takes gl_count_chunks(n)
-   work-items, and as many chunk masks. */
+/* Faces per chunk of the view sort's count and order passes
+   (kernels/view_sort.cl): a range of n faces has gl_count_chunks(n) chunks,
+   and as many chunk masks; a work-item takes a chunk at a time. */
 #define GL_COUNT_CHUNK 32
 GL_SHARED gl_u32 gl_count_chunks(const gl_u32 n) { return (n + GL_COUNT_CHUNK - 1) / GL_COUNT_CHUNK; }
+
+/* Bins of the faces' front-to-back order by nearest depth: each work-group
+   of the count and order passes keeps one count (then one cursor) per bin
+   in local memory, 4 bytes each. */
+#define GL_DEPTH_BINS 2048
+
+/* The count and order passes' work-group size. */
+#define GL_COUNT_GROUP 128
+
+#ifdef __OPENCL_VERSION__
+/* A count in local memory that a work-group's work-items share, incremented,
+   its old value returned. In general a local atomic. GL_SERIAL_WORK_GROUPS
+   (the host sets it for PoCL's CPU devices, host/cl_runtime.h): a
+   work-group's work-items run one after another on one thread between
+   barriers, so a plain increment gives the same counts without the locked
+   instruction, which waits for every scattered store before it. Only for
+   loops that are not vectorized across work-items. */
+#ifdef GL_SERIAL_WORK_GROUPS
+#define GL_GROUP_INC(p) ((*(p))++)
+#else
+#define GL_GROUP_INC(p) atomic_inc(p)
+#endif
+#endif
 
 
 #ifdef __OPENCL_VERSION__

@@ -256,6 +256,9 @@ namespace {
 struct SortConfig {
   int width, height, tile, q;
   bool perspective = false;
+  // the count and order passes' stripes (host/view_sort.h): the default
+  // gives these small grids one; 1 gives one per chunk
+  uint32_t min_stripe_chunks = ViewSort::kStripeChunks;
 };
 
 // Nodes as transform.cl writes them, built by hand (not by transform.cl):
@@ -516,7 +519,7 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
   const size_t n_tiles = size_t(fr.tiles_x) * size_t(fr.tiles_y);
 
   DeviceBuffer<float> d_nodes(q, syn.nodes, "synthetic nodes");
-  ViewSort sort(q, dg.face_slots);
+  ViewSort sort(q, dg.face_slots, cfg.min_stripe_chunks);
   sort.set_geometry(cfg.perspective ? " -DGL_PERSPECTIVE" : "");
   sort.rects().fill(q, cl_uint2{{7u | 7u << 16, 7u | 7u << 16}}, "rects");  // stale values must be overwritten
   // The depth range the front-to-back order spans: the nodes' (with a
@@ -620,23 +623,24 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
     cl::Kernel count = q.runtime().kernel("view_sort", "view_sort_count", cfg.perspective ? " -DGL_PERSPECTIVE" : "");
     DeviceBuffer<cl_uint2> k_rects(q, faces.size(), "rects");
     DeviceBuffer<uint32_t> k_counts(q, n_tiles, "counts"), k_stats(q, 4, "stats");
-    DeviceBuffer<uint32_t> k_bins(q, faces.size(), "depth bins"), k_bin_counts(q, 4, "depth bin counts");
+    const ChunkPlan plan = plan_chunks(dg.blocks, cfg.min_stripe_chunks);
+    if (cfg.min_stripe_chunks == 1) {
+      EXPECT_GT(plan.stripes, 8u) << "the test means many stripes";
+    }
+    DeviceBuffer<uint16_t> k_bins(q, faces.size(), "depth bins");
+    DeviceBuffer<uint32_t> k_bin_counts(q, size_t(ViewSort::kDepthBins) * plan.stripes, "depth bin counts");
     DeviceBuffer<uint32_t> k_areas(q, n_tiles, "tile box areas");
+    DeviceBuffer<cl_uint4> k_ranges(q, plan.ranges, "face ranges");
     k_areas.fill(q, 0, "tile box areas");
     k_counts.fill(q, 0, "counts");
     k_stats.fill(q, 0, "stats");
-    k_bin_counts.fill(q, 0, "depth bin counts");
-    // Each range's chunks of GL_COUNT_CHUNK faces: one work-item and one mask each.
-    std::vector<uint32_t> mask_base = {0};
-    for (const BlockRange& b : dg.blocks) mask_base.push_back(mask_base.back() + gl_count_chunks(b.face_count));
-    DeviceBuffer<uint32_t> k_masks(q, mask_base.back(), "face chunk masks");
-    for (size_t i = 0; i < dg.blocks.size(); ++i) {
-      const BlockRange& b = dg.blocks[i];
-      set_args(count, "view_sort_count", dg.faces, cl_uint(b.face_first), cl_uint(b.face_count), d_nodes.buffer(),
-               fr, k_rects, k_counts, k_stats, 0.0f, 0.0f, cl_uint(4), k_bins, k_bin_counts, k_areas,
-               cl_uint(mask_base[i]), k_masks);
-      run_1d(q, count, mask_base[i + 1] - mask_base[i], 128, "view_sort_count");
-    }
+    k_bin_counts.fill(q, 7, "depth bin counts");  // the kernel writes every count
+    // Every range's chunks of GL_COUNT_CHUNK faces in one launch: a mask each.
+    DeviceBuffer<uint32_t> k_masks(q, plan.chunks, "face chunk masks");
+    set_args(count, "view_sort_count", dg.faces, k_ranges, cl_uint(plan.ranges.size()), plan.chunks,
+             plan.stripe_chunks, d_nodes.buffer(), fr, k_rects, k_counts, k_stats, 0.0f, 0.0f, k_bins, k_bin_counts,
+             k_areas, k_masks);
+    run_1d(q, count, size_t(plan.stripes) * GL_COUNT_GROUP, GL_COUNT_GROUP, "view_sort_count");
     q.finish("view_sort_count");
     // A chunk's mask: bit c for its face c in the image (the order pass reads only those).
     const std::vector<uint32_t> masks = k_masks.download(q, "face chunk masks");
@@ -644,7 +648,7 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
     for (size_t i = 0; i < dg.blocks.size(); ++i)
       for (uint32_t j = 0; j < dg.blocks[i].face_count; ++j) {
         const uint32_t f = dg.blocks[i].face_first + j;
-        const bool bit = (masks[mask_base[i] + j / GL_COUNT_CHUNK] >> (j % GL_COUNT_CHUNK)) & 1u;
+        const bool bit = (masks[plan.ranges[i].s[2] + j / GL_COUNT_CHUNK] >> (j % GL_COUNT_CHUNK)) & 1u;
         mask_mismatches += bit != (want.rects.count(f) > 0);
       }
     EXPECT_EQ(mask_mismatches, 0u) << "view_sort_count: chunk masks of the faces in the image";
@@ -653,8 +657,13 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
     EXPECT_EQ(st[1], want.culled) << "view_sort_count: faces culled";
     EXPECT_EQ(st[2], want.references) << "view_sort_count: references";
     EXPECT_EQ(k_counts.download(q, "counts"), counts) << "view_sort_count: the driver's tile counts";
-    // No depth range given: every face in the image is in bin 0.
-    EXPECT_EQ(k_bin_counts.download(q, "depth bin counts"), (std::vector<uint32_t>{uint32_t(want.in_image), 0, 0, 0}));
+    // No depth range given: every face in the image is in bin 0, counted
+    // per stripe (bin-major: bin b of stripe s at b * stripes + s).
+    const std::vector<uint32_t> bc = k_bin_counts.download(q, "depth bin counts");
+    uint64_t in_bin0 = 0, elsewhere = 0;
+    for (size_t i = 0; i < bc.size(); ++i) (i < plan.stripes ? in_bin0 : elsewhere) += bc[i];
+    EXPECT_EQ(in_bin0, want.in_image) << "view_sort_count: bin 0's counts over the stripes";
+    EXPECT_EQ(elsewhere, 0u) << "view_sort_count: every other bin's counts";
   }
 
   // Blocks skipped by the renderer (outside the view) are skipped by the
@@ -671,5 +680,38 @@ void check_view_sort(const SortConfig& cfg, unsigned seed) {
 TEST(ViewSortKernel, OrthographicOneSamplePerPixelMatchesBruteForce) { check_view_sort({37, 29, 8, 1}, 11); }
 TEST(ViewSortKernel, OrthographicFourSamplesPerPixelMatchesBruteForce) { check_view_sort({37, 29, 8, 2}, 12); }
 TEST(ViewSortKernel, OrthographicNineSamplesLargeTilesMatchesBruteForce) { check_view_sort({45, 33, 16, 3}, 13); }
+TEST(ViewSortKernel, OrthographicOneChunkPerStripeMatchesBruteForce) { check_view_sort({37, 29, 8, 2, false, 1}, 14); }
 TEST(ViewSortKernel, PerspectiveOneSamplePerPixelMatchesBruteForce) { check_view_sort({37, 29, 8, 1, true}, 21); }
+TEST(ViewSortKernel, PerspectiveOneChunkPerStripeMatchesBruteForce) { check_view_sort({41, 23, 16, 2, true, 1}, 23); }
+
+// The count and order passes' division of the work: chunks numbered across
+// the ranges (an empty range holds none), stripes that cover them all.
+TEST(ViewSortPlan, ChunksNumberedAcrossRangesAndStripesCoverThem) {
+  std::vector<BlockRange> blocks(4);
+  blocks[0].face_first = 0, blocks[0].face_count = 70;   // 3 chunks
+  blocks[1].face_first = 70, blocks[1].face_count = 0;   // none
+  blocks[2].face_first = 90, blocks[2].face_count = 32;  // 1
+  blocks[3].face_first = 200, blocks[3].face_count = 33; // 2
+  const ChunkPlan p = plan_chunks(blocks, 2);
+  ASSERT_EQ(p.ranges.size(), 4u);
+  const uint32_t first_chunk[4] = {0, 3, 3, 4};
+  for (int r = 0; r < 4; ++r) {
+    EXPECT_EQ(p.ranges[size_t(r)].s[0], blocks[size_t(r)].face_first);
+    EXPECT_EQ(p.ranges[size_t(r)].s[1], blocks[size_t(r)].face_count);
+    EXPECT_EQ(p.ranges[size_t(r)].s[2], first_chunk[r]) << "range " << r;
+  }
+  EXPECT_EQ(p.chunks, 6u);
+  EXPECT_EQ(p.stripe_chunks, 2u);
+  EXPECT_EQ(p.stripes, 3u);
+  // Never more than kMaxStripes, always every chunk.
+  std::vector<BlockRange> big(1);
+  big[0].face_count = 4000000;
+  const ChunkPlan q = plan_chunks(big, 1);
+  EXPECT_EQ(q.stripes, ViewSort::kMaxStripes);
+  EXPECT_GE(uint64_t(q.stripes) * q.stripe_chunks, q.chunks);
+  EXPECT_LT(uint64_t(q.stripes - 1) * q.stripe_chunks, q.chunks);
+  const ChunkPlan none = plan_chunks({}, 256);
+  EXPECT_EQ(none.chunks, 0u);
+  EXPECT_EQ(none.stripes, 1u);
+}
 TEST(ViewSortKernel, PerspectiveFourSamplesPerPixelMatchesBruteForce) { check_view_sort({41, 23, 16, 2, true}, 22); }
