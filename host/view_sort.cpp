@@ -39,7 +39,7 @@ void ViewSort::set_geometry(const std::string& geometry_options) {
   const std::string options = geometry_ + serial_work_groups_option(q_.info());
   count_ = q_.runtime().kernel("view_sort", "view_sort_count", options);
   order_kernel_ = q_.runtime().kernel("view_sort", "view_sort_order", options);
-  fill_ = q_.runtime().kernel("view_sort", "view_sort_fill", geometry_);
+  fill_ = q_.runtime().kernel("view_sort", "view_sort_fill", options);
 }
 
 ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer& nodes, const GlFrame& fr,

@@ -403,7 +403,10 @@ void view_sort_order(__global const uint4* restrict ranges, const uint n_ranges,
    so each bucket keeps the front-to-back order up to a step (exactly, where
    a group's work-items run in turn, as on a CPU). Nothing downstream depends
    on that order for the image (the per-sample lists are sorted by a total
-   order), only the sorting work does. */
+   order), only the sorting work does. A tile's cursor is only this group's:
+   GL_GROUP_INC, a plain increment where the work-items run in turn (the
+   atomic was half of this kernel's time on a CPU, waiting for the scattered
+   stores before it). */
 __kernel void view_sort_fill(__global const uint* order, const uint n_faces, __global const uint2* order_rects,
                              const int tiles_x, __global const uint* offsets, __global uint* cursors,
                              __global uint* refs) {
@@ -418,7 +421,7 @@ __kernel void view_sort_fill(__global const uint* order, const uint n_faces, __g
       for (int ty = t.y + (lag < 0 ? lag + G : lag); ty <= t.w; ty += G)
         for (int tx = t.x; tx <= t.z; ++tx) {
           const int tile = ty * tiles_x + tx;
-          refs[offsets[tile] + atomic_inc(&cursors[tile])] = f;
+          refs[offsets[tile] + GL_GROUP_INC(&cursors[tile])] = f;
         }
     }
     barrier(CLK_GLOBAL_MEM_FENCE);
