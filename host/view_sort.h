@@ -66,7 +66,8 @@ class ViewSort {
   DeviceBuffer<uint32_t>& offsets() { return offsets_; }
   DeviceBuffer<uint32_t>& areas() { return areas_; }  // per tile: samples of its faces' boxes inside it
   DeviceBuffer<uint32_t>& refs() { return refs_; }
-  // Per face slot: its tile rectangle, packed x0 | y0 << 16, x1 | y1 << 16 (empty: x0 > x1).
+  // Per face slot of a face in the image: its tile rectangle, packed
+  // x0 | y0 << 16, x1 | y1 << 16 (other slots: not written).
   DeviceBuffer<cl_uint2>& rects() { return rects_; }
   // After run(): the faces in the image (faces_in_image of them), nearest first.
   DeviceBuffer<uint32_t>& order() { return order_; }

@@ -154,8 +154,6 @@ GL_INLINE float face_near_depth(const FaceScreen* s) {
 }
 
 /* A tile rectangle packed in 8 bytes (tile indices stay below 2^16): x0 | y0 << 16, x1 | y1 << 16. */
-GL_INLINE uint pack_lo(const IndexRect t) { return (uint)t.x0 | ((uint)t.y0 << 16); }
-GL_INLINE uint pack_hi(const IndexRect t) { return (uint)t.x1 | ((uint)t.y1 << 16); }
 GL_INLINE int4 unpack_rect(const uint2 p) {
   return (int4)((int)(p.x & 0xffffu), (int)(p.x >> 16), (int)(p.y & 0xffffu), (int)(p.y >> 16));
 }
@@ -200,15 +198,12 @@ GL_INLINE uint chunk_range(__global const uint4* ranges, const uint n_ranges, co
   return lo;
 }
 
-/* The count pass's screen box and cull of face f: writes its tile
-   rectangle (empty when culled) and depth bin, and returns its sample
-   rectangle (empty when culled) and bin for the counts. Scalar loads and
-   stores only: the loop over a chunk that calls it vectorizes. */
+/* The count pass's screen box and cull of face f: returns its sample
+   rectangle (empty when culled) and depth bin. Scalar loads only, no
+   stores: the loop over a chunk that calls it vectorizes. */
 GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint f,
-                               __global const real* restrict nodes, const GlFrame fr, __global uint* restrict rect_words,
-                               const float depth_lo, const float depth_scale, __global ushort* restrict bins, uint* bin,
-                               int* exists) {
-  const int ts = fr.tile * fr.spp_side;
+                               __global const real* restrict nodes, const GlFrame fr, const float depth_lo,
+                               const float depth_scale, uint* bin, int* exists) {
   *exists = GL_META_KIND(faces[f].meta) != GL_FACE_NONE;
   /* a slot of no face reads node 0 */
   const uint v[4] = {*exists ? faces[f].v[0] : 0u, *exists ? faces[f].v[1] : 0u, *exists ? faces[f].v[2] : 0u,
@@ -216,28 +211,20 @@ GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint
   const FaceScreen sc = face_screen(v, nodes, fr);
   IndexRect r = face_sample_rect(&sc, fr);
   const int keep = *exists & (r.x0 <= r.x1) & face_may_cover(&sc, fr, r);
-  IndexRect t;
-  t.x0 = keep ? r.x0 / ts : 1;
-  t.y0 = keep ? r.y0 / ts : 1;
-  t.x1 = keep ? r.x1 / ts : 0;
-  t.y1 = keep ? r.y1 / ts : 0;
-  rect_words[2 * f] = pack_lo(t);
-  rect_words[2 * f + 1] = pack_hi(t);
   const float bf = (face_near_depth(&sc) - depth_lo) * depth_scale;
   *bin = isfinite(bf) ? (uint)clamp(bf, 0.0f, (float)(GL_DEPTH_BINS - 1)) : 0u;
-  bins[f] = (ushort)*bin; /* GL_DEPTH_BINS <= 65536 (host/view_sort.h) */
   r.x0 = keep ? r.x0 : 1;
   r.x1 = keep ? r.x1 : 0;
   return r;
 }
 
-/* Per face: its tile rectangle (x0, y0, x1, y1 in tiles, packed; empty when culled: x0 > x1),
-   one atomic count per touched tile, the samples of its box inside each
+/* Per face in the image: its tile rectangle (x0, y0, x1, y1 in tiles,
+   packed; written only for the faces in the image, which the chunk masks
+   name), one atomic count per touched tile, the samples of its box inside each
    (areas: summed over a tile's faces, divided by the tile's samples, a
    tile's mean list length before the coverage test, which the renderer
-   sizes its lists by), and, for a face in the image, its bin
-   of nearest depth (bins[f]; written for every face) and one count in that
-   bin: bin (d - depth_lo) * depth_scale of GL_DEPTH_BINS, clamped, where
+   sizes its lists by), its bin of nearest depth (bins[f]) and one count
+   in that bin: bin (d - depth_lo) * depth_scale of GL_DEPTH_BINS, clamped, where
    the host spans the data's depth range with the bins. The bin counts are
    kept per work-group (stripe s of S) in local memory and written out
    whole, bin_counts[b * S + s]: no atomics, and an exclusive scan of them
@@ -274,7 +261,6 @@ void view_sort_count(__global const GlFace* restrict faces, __global const uint4
   barrier(CLK_LOCAL_MEM_FENCE);
   uint in_image = 0, culled = 0, refs = 0;
   const int ts = fr.tile * fr.spp_side;
-  __global uint* restrict rect_words = (__global uint*)rects;
   uint chunk0, step;
   const uint chunk_end = stripe_chunks_of(s, lid, n_chunks, stripe_chunks, &chunk0, &step);
   for (uint chunk = chunk0; chunk < chunk_end; chunk += step) {
@@ -288,12 +274,10 @@ void view_sort_count(__global const GlFace* restrict faces, __global const uint4
     if (n == GL_COUNT_CHUNK) {
 #pragma clang loop vectorize_width(8)
       for (int c = 0; c < GL_COUNT_CHUNK; ++c)
-        rect[c] = count_face(faces, f0 + (uint)c, nodes, fr, rect_words, depth_lo, depth_scale, bins, &bin[c],
-                             &exists[c]);
+        rect[c] = count_face(faces, f0 + (uint)c, nodes, fr, depth_lo, depth_scale, &bin[c], &exists[c]);
     } else {
       for (int c = 0; c < n; ++c)
-        rect[c] = count_face(faces, f0 + (uint)c, nodes, fr, rect_words, depth_lo, depth_scale, bins, &bin[c],
-                             &exists[c]);
+        rect[c] = count_face(faces, f0 + (uint)c, nodes, fr, depth_lo, depth_scale, &bin[c], &exists[c]);
     }
     /* The kept faces' tile counts, box areas and depth bins. Neighbouring
        faces of a chunk mostly fall in one tile: a run of them adds its
@@ -310,6 +294,9 @@ void view_sort_count(__global const GlFace* restrict faces, __global const uint4
       kept |= 1u << c;
       GL_GROUP_INC(&l_bins[bin[c]]);
       const int tx0 = r.x0 / ts, ty0 = r.y0 / ts, tx1 = r.x1 / ts, ty1 = r.y1 / ts;
+      const uint f = f0 + (uint)c;
+      rects[f] = (uint2)((uint)tx0 | ((uint)ty0 << 16), (uint)tx1 | ((uint)ty1 << 16));
+      bins[f] = (ushort)bin[c]; /* GL_DEPTH_BINS <= 65536 */
       refs += (uint)((tx1 - tx0 + 1) * (ty1 - ty0 + 1));
       if (tx0 == tx1 && ty0 == ty1) { /* one tile: the box lies inside it */
         const int tile = ty0 * fr.tiles_x + tx0;
