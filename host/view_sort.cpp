@@ -28,8 +28,6 @@ ViewSort::ViewSort(ClQueue& q, uint64_t face_slots, uint32_t min_stripe_chunks)
     : q_(q), min_stripe_chunks_(min_stripe_chunks) {
   rects_ = DeviceBuffer<cl_uint2>(q, size_t(face_slots), "face tile rectangles");
   bins_ = DeviceBuffer<uint16_t>(q, size_t(face_slots), "face depth bins");
-  bin_counts_ = DeviceBuffer<uint32_t>(q, size_t(kDepthBins) * kMaxStripes, "depth bin counts");
-  bin_offsets_ = DeviceBuffer<uint32_t>(q, size_t(kDepthBins) * kMaxStripes, "depth bin offsets");
   stats_ = DeviceBuffer<uint32_t>(q, 4, "view sort statistics");
 }
 
@@ -63,6 +61,8 @@ ViewSortResult ViewSort::run(const DeviceBuffer<GlFace>& faces, const cl::Buffer
   // One launch over every range's chunks; the stripes write every bin count.
   const ChunkPlan plan = plan_chunks(blocks, min_stripe_chunks_);
   masks_.grow(q_, std::max<size_t>(plan.chunks, 1), "face chunk masks");
+  bin_counts_.grow(q_, size_t(kDepthBins) * plan.stripes, "depth bin counts");
+  bin_offsets_.grow(q_, size_t(kDepthBins) * plan.stripes, "depth bin offsets");
   ranges_.grow(q_, std::max<size_t>(plan.ranges.size(), 1), "view sort face ranges");
   if (!plan.ranges.empty()) ranges_.upload(q_, plan.ranges, "view sort face ranges");
   set_args(count_, "view_sort_count", faces, ranges_, cl_uint(plan.ranges.size()), plan.chunks, plan.stripe_chunks,

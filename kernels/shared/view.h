@@ -56,7 +56,7 @@ GL_SHARED gl_u32 gl_count_chunks(const gl_u32 n) { return (n + GL_COUNT_CHUNK - 
 /* Bins of the faces' front-to-back order by nearest depth: each work-group
    of the count and order passes keeps one count (then one cursor) per bin
    in local memory, 4 bytes each. */
-#define GL_DEPTH_BINS 2048
+#define GL_DEPTH_BINS 4096
 
 /* The count and order passes' work-group size. */
 #define GL_COUNT_GROUP 128
