@@ -161,7 +161,7 @@ GL_INLINE int4 unpack_rect(const uint2 p) {
 /* The count and order passes share one division of the work: the face
    ranges' chunks of GL_COUNT_CHUNK faces, numbered across the ranges in
    order, go in stripes of stripe_chunks consecutive chunks, one stripe per
-   work-group, whose work-items take its chunks in turn. ranges[r]: x its
+   work-group, whose work-items share its chunks (stripe_chunks_of). ranges[r]: x its
    first face, y its face count, z its first chunk (ranges in chunk order). */
 
 /* Work-item lid's chunks of stripe s: [*begin, end) in steps of *step.
