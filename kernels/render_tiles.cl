@@ -13,7 +13,7 @@
    lists instead of compositing; 3: only write the lengths; 4: store the
    sorted lists where an atomic cursor allocates them, writing each sample's
    length and offset: one pass instead of 3 then 2, for a render in batches),
-   GL_SERIAL_WORK_GROUPS (below, at LIST_APPEND). */
+   GL_SERIAL_WORK_GROUPS (GL_GROUP_INC in shared/view.h; used at LIST_APPEND). */
 #include "shared/frame.h"
 #include "shared/hit.h"
 #include "shared/real.h"

@@ -62,6 +62,7 @@ GL_SHARED gl_u32 gl_count_chunks(const gl_u32 n) { return (n + GL_COUNT_CHUNK - 
 #define GL_COUNT_GROUP 128
 
 #ifdef __OPENCL_VERSION__
+
 /* A count in local memory that a work-group's work-items share, incremented,
    its old value returned. In general a local atomic. GL_SERIAL_WORK_GROUPS
    (the host sets it for PoCL's CPU devices, host/cl_runtime.h): a
@@ -74,10 +75,6 @@ GL_SHARED gl_u32 gl_count_chunks(const gl_u32 n) { return (n + GL_COUNT_CHUNK - 
 #else
 #define GL_GROUP_INC(p) atomic_inc(p)
 #endif
-#endif
-
-
-#ifdef __OPENCL_VERSION__
 
 /* Sample centres in image-plane pixels. */
 GL_SHARED real gl_sample_x(const int gsx, const int q) { return ((real)gsx + (real)0.5) / (real)q; }
