@@ -91,38 +91,22 @@ GL_INLINE IndexRect face_sample_rect(const FaceScreen* s, const GlFrame fr) {
   return r;
 }
 
-/* One edge p0 -> p1 of the conservative inside test below: clears *pos or
-   *neg when sample point (px, py) lies clearly on that side's outside. */
-GL_INLINE void edge_side(const real p0x, const real p0y, const real p1x, const real p1y, const real px,
-                         const real py, const real slack, int* pos, int* neg) {
-  const real dx = p1x - p0x, dy = p1y - p0y, qx = px - p0x, qy = py - p0y;
-  const real e = dx * qy - dy * qx;
-  /* |q| + |d| bounds the offset from either end of the edge, where the
-     renderer may evaluate it from */
-  const real ld = fabs(dx) + fabs(dy);
-  const real tol = (real)1e-4 * ld * (fabs(qx) + fabs(qy) + ld + slack) + slack * ld;
-  *pos &= e >= -tol;
-  *neg &= e <= tol;
-}
-
-/* Whether sample point (px, py) may lie in triangle a, b, c of the face's
-   nodes (image-plane pixels): a conservative test, which keeps every point
-   within a small tolerance of an edge, so the renderer's exact test
-   (SPEC 5, other arithmetic) never finds a crossing in a face culled here. */
-GL_INLINE int maybe_inside(const FaceScreen* s, const int a, const int b, const int c, const real px, const real py,
-                           const real slack) {
-  int pos = 1, neg = 1;
-  edge_side(s->x[a], s->y[a], s->x[b], s->y[b], px, py, slack, &pos, &neg);
-  edge_side(s->x[b], s->y[b], s->x[c], s->y[c], px, py, slack, &pos, &neg);
-  edge_side(s->x[c], s->y[c], s->x[a], s->y[a], px, py, slack, &pos, &neg);
-  return pos | neg;
-}
-
 /* Whether a face with sample rectangle r may cover a sample: always when r
    holds more than GL_EXACT_CULL_SAMPLES samples, or the face's projection
    is unbounded or not wholly in front of the eye; otherwise if one of them
    may lie in one of its two triangles (v0 v1 v2, v0 v2 v3). The samples are
-   walked in a fixed number of steps. */
+   walked in a fixed number of steps.
+
+   The inside test is conservative: it keeps every sample within a small
+   tolerance of an edge, so the renderer's exact test (SPEC 5, other
+   arithmetic) never finds a crossing in a face culled here. The five edges
+   (the quad's four and the diagonal v0 v2, which the two triangles share
+   with opposite signs) are set up once per face, each with one tolerance:
+   for edge function e = d x q (d the edge, q the sample's offset from its
+   start), tol = 1e-4 |d| (B + |d| + slack) + slack |d|, where
+   |d| = |dx| + |dy| and B bounds |qx| + |qy| for every sample of the box
+   (from either end of the edge, where the renderer may evaluate it from):
+   the box's width plus height plus one pixel of margin on each axis. */
 GL_INLINE int face_may_cover(const FaceScreen* s, const GlFrame fr, const IndexRect r) {
   const int q = fr.spp_side;
   const int w = r.x1 - r.x0 + 1, area = w * (r.y1 - r.y0 + 1);
@@ -133,6 +117,23 @@ GL_INLINE int face_may_cover(const FaceScreen* s, const GlFrame fr, const IndexR
 #else
   const real slack = 0;
 #endif
+  const real bx = fmax(fmax(s->x[0], s->x[1]), fmax(s->x[2], s->x[3])) -
+                  fmin(fmin(s->x[0], s->x[1]), fmin(s->x[2], s->x[3]));
+  const real by = fmax(fmax(s->y[0], s->y[1]), fmax(s->y[2], s->y[3])) -
+                  fmin(fmin(s->y[0], s->y[1]), fmin(s->y[2], s->y[3]));
+  const real B = bx + by + (real)2;
+  /* edges 0..4: v0 v1, v1 v2, v0 v2, v2 v3, v3 v0 */
+  const int from[5] = {0, 1, 0, 2, 3}, to[5] = {1, 2, 2, 3, 0};
+  real ox[5], oy[5], ex[5], ey[5], tol[5];
+#pragma unroll
+  for (int k = 0; k < 5; ++k) {
+    ox[k] = s->x[from[k]];
+    oy[k] = s->y[from[k]];
+    ex[k] = s->x[to[k]] - ox[k];
+    ey[k] = s->y[to[k]] - oy[k];
+    const real ld = fabs(ex[k]) + fabs(ey[k]);
+    tol[k] = (real)1e-4 * ld * (B + ld + slack) + slack * ld;
+  }
   int any = 0;
 #pragma unroll
   for (int k = 0; k < GL_EXACT_CULL_SAMPLES; ++k) {
@@ -142,7 +143,16 @@ GL_INLINE int face_may_cover(const FaceScreen* s, const GlFrame fr, const IndexR
     for (int m = 1; m < GL_EXACT_CULL_SAMPLES; ++m) dy += k >= m * w;
     const int dx = k - dy * w;
     const real px = gl_sample_x(r.x0 + dx, q), py = gl_sample_y(r.y0 + dy, q, fr);
-    const int in = maybe_inside(s, 0, 1, 2, px, py, slack) | maybe_inside(s, 0, 2, 3, px, py, slack);
+    int pos[5], neg[5];
+#pragma unroll
+    for (int e = 0; e < 5; ++e) {
+      const real v = ex[e] * (py - oy[e]) - ey[e] * (px - ox[e]);
+      pos[e] = v >= -tol[e];
+      neg[e] = v <= tol[e];
+    }
+    /* v0 v1 v2 runs the diagonal backwards: its side flips */
+    const int in = (pos[0] & pos[1] & neg[2]) | (neg[0] & neg[1] & pos[2]) | (pos[2] & pos[3] & pos[4]) |
+                   (neg[2] & neg[3] & neg[4]);
     any |= in & (k < area);
   }
   return !exact | any;
@@ -198,6 +208,14 @@ GL_INLINE uint chunk_range(__global const uint4* ranges, const uint n_ranges, co
   return lo;
 }
 
+/* A sample index divided by the tile side in samples ts, without an integer
+   division (four per face in the image were a tenth of the count pass's
+   time on a CPU): floor(x * ceil(2^32 / ts) / 2^32), exact while
+   x * ts < 2^32, which the scene's limits keep (width <= 65536 pixels,
+   8 samples a side, tile <= 256: x * ts < 2^30). */
+GL_INLINE ulong tile_magic(const int ts) { return (((ulong)1 << 32) + (ulong)ts - 1) / (ulong)ts; }
+GL_INLINE int div_ts(const int x, const ulong magic) { return (int)(((ulong)(uint)x * magic) >> 32); }
+
 /* The count pass's screen box and cull of face f: returns its sample
    rectangle (empty when culled) and depth bin. Scalar loads only, no
    stores: the loop over a chunk that calls it vectorizes. */
@@ -220,10 +238,12 @@ GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint
 
 /* Per face in the image: its tile rectangle (x0, y0, x1, y1 in tiles,
    packed; written only for the faces in the image, which the chunk masks
-   name), one atomic count per touched tile, the samples of its box inside each
+   name), one count per touched tile, the samples of its box inside each
    (areas: summed over a tile's faces, divided by the tile's samples, a
    tile's mean list length before the coverage test, which the renderer
-   sizes its lists by), its bin of nearest depth (bins[f]) and one count
+   sizes its lists by; both kept per work-group in local memory up to
+   GL_LOCAL_TILES tiles, then added to counts and areas with one atomic
+   per tile and group), its bin of nearest depth (bins[f]) and one count
    in that bin: bin (d - depth_lo) * depth_scale of GL_DEPTH_BINS, clamped, where
    the host spans the data's depth range with the bins. The bin counts are
    kept per work-group (stripe s of S) in local memory and written out
@@ -241,6 +261,19 @@ GL_INLINE IndexRect count_face(__global const GlFace* restrict faces, const uint
 #if GL_DEPTH_BINS > 65536
 #error "a face's depth bin is stored in 16 bits"
 #endif
+/* Adds nf faces and a samples of box area to tile t: in the group's local
+   counts (local_tiles), else in the global ones. */
+#define TILE_ADD(t, nf, a)                       \
+  do {                                           \
+    if (local_tiles) {                           \
+      GL_GROUP_ADD(&l_tile_faces[(t)], (nf));    \
+      GL_GROUP_ADD(&l_tile_area[(t)], (a));      \
+    } else {                                     \
+      atomic_add(&counts[(t)], (nf));            \
+      atomic_add(&areas[(t)], (a));              \
+    }                                            \
+  } while (0)
+
 /* The vectorize_width hint below is for PoCL's work-group compile; clang's
    own first pass cannot apply it and would say so on every kernel build. */
 #pragma clang diagnostic push
@@ -256,11 +289,21 @@ void view_sort_count(__global const GlFace* restrict faces, __global const uint4
      CPU each is a locked instruction, three per face) */
   __local uint l_stats[3][GL_COUNT_GROUP];
   __local uint l_bins[GL_DEPTH_BINS];
+  /* the group's tile counts and areas (GL_LOCAL_TILES): a plain or local
+     increment instead of a global atomic per face and tile, which was a
+     sixth of this pass's time on a CPU (the locked instruction waits for
+     the stores before it, and both threads hit the same tiles) */
+  __local uint l_tile_faces[GL_LOCAL_TILES], l_tile_area[GL_LOCAL_TILES];
   const uint lid = (uint)get_local_id(0), s = (uint)get_group_id(0), S = (uint)get_num_groups(0);
+  const uint n_tiles = (uint)fr.tiles_x * (uint)fr.tiles_y;
+  const int local_tiles = n_tiles <= GL_LOCAL_TILES;
   for (uint b = lid; b < GL_DEPTH_BINS; b += GL_COUNT_GROUP) l_bins[b] = 0;
+  if (local_tiles)
+    for (uint t = lid; t < n_tiles; t += GL_COUNT_GROUP) l_tile_faces[t] = l_tile_area[t] = 0;
   barrier(CLK_LOCAL_MEM_FENCE);
   uint in_image = 0, culled = 0, refs = 0;
   const int ts = fr.tile * fr.spp_side;
+  const ulong ts_magic = tile_magic(ts);
   uint chunk0, step;
   const uint chunk_end = stripe_chunks_of(s, lid, n_chunks, stripe_chunks, &chunk0, &step);
   for (uint chunk = chunk0; chunk < chunk_end; chunk += step) {
@@ -281,7 +324,7 @@ void view_sort_count(__global const GlFace* restrict faces, __global const uint4
     }
     /* The kept faces' tile counts, box areas and depth bins. Neighbouring
        faces of a chunk mostly fall in one tile: a run of them adds its
-       counts in one atomic each (a locked instruction on a CPU). */
+       counts at once. */
     int run_tile = -1;
     uint run_faces = 0, run_area = 0, kept = 0;
     for (int c = 0; c < n; ++c) {
@@ -293,7 +336,8 @@ void view_sort_count(__global const GlFace* restrict faces, __global const uint4
       in_image += 1;
       kept |= 1u << c;
       GL_GROUP_INC(&l_bins[bin[c]]);
-      const int tx0 = r.x0 / ts, ty0 = r.y0 / ts, tx1 = r.x1 / ts, ty1 = r.y1 / ts;
+      const int tx0 = div_ts(r.x0, ts_magic), ty0 = div_ts(r.y0, ts_magic), tx1 = div_ts(r.x1, ts_magic),
+                ty1 = div_ts(r.y1, ts_magic);
       const uint f = f0 + (uint)c;
       rects[f] = (uint2)((uint)tx0 | ((uint)ty0 << 16), (uint)tx1 | ((uint)ty1 << 16));
       bins[f] = (ushort)bin[c]; /* GL_DEPTH_BINS <= 65536 */
@@ -301,10 +345,7 @@ void view_sort_count(__global const GlFace* restrict faces, __global const uint4
       if (tx0 == tx1 && ty0 == ty1) { /* one tile: the box lies inside it */
         const int tile = ty0 * fr.tiles_x + tx0;
         if (tile != run_tile) {
-          if (run_faces) {
-            atomic_add(&counts[run_tile], run_faces);
-            atomic_add(&areas[run_tile], run_area);
-          }
+          if (run_faces) TILE_ADD(run_tile, run_faces, run_area);
           run_tile = tile;
           run_faces = run_area = 0;
         }
@@ -314,17 +355,13 @@ void view_sort_count(__global const GlFace* restrict faces, __global const uint4
       }
       for (int ty = ty0; ty <= ty1; ++ty)
         for (int tx = tx0; tx <= tx1; ++tx) {
-          atomic_inc(&counts[ty * fr.tiles_x + tx]);
           /* the samples of the face's box inside the tile */
           const int w = min(r.x1, tx * ts + ts - 1) - max(r.x0, tx * ts) + 1;
           const int h = min(r.y1, ty * ts + ts - 1) - max(r.y0, ty * ts) + 1;
-          atomic_add(&areas[ty * fr.tiles_x + tx], (uint)(w * h));
+          TILE_ADD(ty * fr.tiles_x + tx, 1u, (uint)(w * h));
         }
     }
-    if (run_faces) {
-      atomic_add(&counts[run_tile], run_faces);
-      atomic_add(&areas[run_tile], run_area);
-    }
+    if (run_faces) TILE_ADD(run_tile, run_faces, run_area);
     masks[chunk] = kept;
   }
   l_stats[0][lid] = in_image;
@@ -332,6 +369,12 @@ void view_sort_count(__global const GlFace* restrict faces, __global const uint4
   l_stats[2][lid] = refs;
   barrier(CLK_LOCAL_MEM_FENCE);
   for (uint b = lid; b < GL_DEPTH_BINS; b += GL_COUNT_GROUP) bin_counts[b * S + s] = l_bins[b];
+  if (local_tiles)
+    for (uint t = lid; t < n_tiles; t += GL_COUNT_GROUP)
+      if (l_tile_faces[t]) {
+        atomic_add(&counts[t], l_tile_faces[t]);
+        atomic_add(&areas[t], l_tile_area[t]);
+      }
   if (lid == 0) {
     uint sum[3] = {0, 0, 0};
     for (uint i = 0; i < GL_COUNT_GROUP; ++i)
@@ -399,12 +442,13 @@ __kernel void view_sort_fill(__global const uint* order, const uint n_faces, __g
                              __global uint* refs) {
   const int g = (int)get_group_id(0), G = (int)get_num_groups(0);
   const uint W = (uint)get_local_size(0);
+  const ulong g_magic = tile_magic(G); /* t.y % G without a division */
   for (uint base = 0; base < n_faces; base += W) {
     const uint i = base + (uint)get_local_id(0);
     if (i < n_faces) {
       const uint f = order[i];
       const int4 t = unpack_rect(order_rects[i]);
-      const int lag = g - t.y % G; /* the first of its rows this group owns: t.y + lag, mod G */
+      const int lag = g - (t.y - div_ts(t.y, g_magic) * G); /* the first of its rows this group owns: t.y + lag, mod G */
       for (int ty = t.y + (lag < 0 ? lag + G : lag); ty <= t.w; ty += G)
         for (int tx = t.x; tx <= t.z; ++tx) {
           const int tile = ty * tiles_x + tx;

@@ -61,6 +61,11 @@ GL_SHARED gl_u32 gl_count_chunks(const gl_u32 n) { return (n + GL_COUNT_CHUNK - 
 /* The count and order passes' work-group size. */
 #define GL_COUNT_GROUP 128
 
+/* Images of at most this many tiles: the count pass keeps each work-group's
+   tile counts and box areas in local memory (8 bytes a tile) and adds them
+   to the global ones once; larger images count in global memory. */
+#define GL_LOCAL_TILES 2048
+
 #ifdef __OPENCL_VERSION__
 
 /* A count in local memory that a work-group's work-items share, incremented,
@@ -72,8 +77,10 @@ GL_SHARED gl_u32 gl_count_chunks(const gl_u32 n) { return (n + GL_COUNT_CHUNK - 
    loops that are not vectorized across work-items. */
 #ifdef GL_SERIAL_WORK_GROUPS
 #define GL_GROUP_INC(p) ((*(p))++)
+#define GL_GROUP_ADD(p, v) ((*(p)) += (v))
 #else
 #define GL_GROUP_INC(p) atomic_inc(p)
+#define GL_GROUP_ADD(p, v) atomic_add(p, v)
 #endif
 
 /* Sample centres in image-plane pixels. */

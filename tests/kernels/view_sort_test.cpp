@@ -682,6 +682,12 @@ TEST(ViewSortKernel, OrthographicOneSamplePerPixelMatchesBruteForce) { check_vie
 TEST(ViewSortKernel, OrthographicFourSamplesPerPixelMatchesBruteForce) { check_view_sort({37, 29, 8, 2}, 12); }
 TEST(ViewSortKernel, OrthographicNineSamplesLargeTilesMatchesBruteForce) { check_view_sort({45, 33, 16, 3}, 13); }
 TEST(ViewSortKernel, OrthographicOneChunkPerStripeMatchesBruteForce) { check_view_sort({37, 29, 8, 2, false, 1}, 14); }
+// More tiles than the count pass keeps in local memory (GL_LOCAL_TILES):
+// the tile counts and areas go to global memory directly.
+TEST(ViewSortKernel, OrthographicMoreTilesThanLocalCountsMatchesBruteForce) {
+  static_assert(70 * 60 > GL_LOCAL_TILES, "the image must have more tiles than the local counts hold");
+  check_view_sort({70, 60, 1, 1}, 15);
+}
 TEST(ViewSortKernel, PerspectiveOneSamplePerPixelMatchesBruteForce) { check_view_sort({37, 29, 8, 1, true}, 21); }
 TEST(ViewSortKernel, PerspectiveOneChunkPerStripeMatchesBruteForce) { check_view_sort({41, 23, 16, 2, true, 1}, 23); }
 
