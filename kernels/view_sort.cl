@@ -385,6 +385,7 @@ void view_sort_count(__global const GlFace* restrict faces, __global const uint4
   }
 }
 
+#undef TILE_ADD
 #pragma clang diagnostic pop
 
 /* Front-to-back order of the faces in the image (thesis 5.4's coherence:

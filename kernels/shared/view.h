@@ -61,10 +61,12 @@ GL_SHARED gl_u32 gl_count_chunks(const gl_u32 n) { return (n + GL_COUNT_CHUNK - 
 /* The count and order passes' work-group size. */
 #define GL_COUNT_GROUP 128
 
-/* Images of at most this many tiles: the count pass keeps each work-group's
-   tile counts and box areas in local memory (8 bytes a tile) and adds them
-   to the global ones once; larger images count in global memory. */
-#define GL_LOCAL_TILES 2048
+/* Images of at most this many tiles (a 512 x 512 image of 16 x 16 tiles):
+   the count pass keeps each work-group's tile counts and box areas in local
+   memory (8 bytes a tile) and adds them to the global ones once; larger
+   images count in global memory. With the bins, 25.5 KiB of local memory:
+   inside the 32 KiB every OpenCL device has. */
+#define GL_LOCAL_TILES 1024
 
 #ifdef __OPENCL_VERSION__
 
