@@ -15,11 +15,13 @@
 
 /* A face's four nodes as the count pass needs them, read once: image-plane
    position (perspective: projected), list depth (orthographic: from the
-   centre plane; perspective: -camera z), and whether its projection is
-   unbounded (a node on or across the eye plane, or not finite). */
+   centre plane; perspective: -camera z), its box in the image plane, and
+   whether its projection is unbounded (a node on or across the eye plane,
+   or not finite). */
 typedef struct {
   real x[4], y[4];
   real depth[4];
+  real xmin, xmax, ymin, ymax; /* the box of x and y */
   int whole;    /* its box is the whole image */
   int in_front; /* every node in front of the eye (always, orthographic) */
 } FaceScreen;
@@ -61,23 +63,23 @@ GL_INLINE FaceScreen face_screen(const uint v[4], __global const real* nodes, co
 #else
   s.in_front = 1;
 #endif
+  s.xmin = REAL_MAX, s.xmax = -REAL_MAX, s.ymin = REAL_MAX, s.ymax = -REAL_MAX;
+#pragma unroll
+  for (int c = 0; c < 4; ++c) {
+    s.xmin = fmin(s.xmin, s.x[c]);
+    s.xmax = fmax(s.xmax, s.x[c]);
+    s.ymin = fmin(s.ymin, s.y[c]);
+    s.ymax = fmax(s.ymax, s.y[c]);
+  }
   return s;
 }
 
 /* Sample-index rectangle of a face, inclusive, or empty (x0 > x1). */
 GL_INLINE IndexRect face_sample_rect(const FaceScreen* s, const GlFrame fr) {
-  real xmin = REAL_MAX, xmax = -REAL_MAX, ymin = REAL_MAX, ymax = -REAL_MAX;
-#pragma unroll
-  for (int c = 0; c < 4; ++c) {
-    xmin = fmin(xmin, s->x[c]);
-    xmax = fmax(xmax, s->x[c]);
-    ymin = fmin(ymin, s->y[c]);
-    ymax = fmax(ymax, s->y[c]);
-  }
   const int q = fr.spp_side;
   const int sw = fr.width * q, sh = fr.height * q;
   real fx0, fx1, fy0, fy1;
-  gl_sample_box(xmin, xmax, ymin, ymax, q, fr, &fx0, &fx1, &fy0, &fy1);
+  gl_sample_box(s->xmin, s->xmax, s->ymin, s->ymax, q, fr, &fx0, &fx1, &fy0, &fy1);
   const int empty = fx1 < 0 | fy1 < 0 | fx0 > sw - 1 | fy0 > sh - 1 | fx0 > fx1 | fy0 > fy1;
   IndexRect r;
   r.x0 = (int)fmax(fx0, (real)0);
@@ -117,11 +119,7 @@ GL_INLINE int face_may_cover(const FaceScreen* s, const GlFrame fr, const IndexR
 #else
   const real slack = 0;
 #endif
-  const real bx = fmax(fmax(s->x[0], s->x[1]), fmax(s->x[2], s->x[3])) -
-                  fmin(fmin(s->x[0], s->x[1]), fmin(s->x[2], s->x[3]));
-  const real by = fmax(fmax(s->y[0], s->y[1]), fmax(s->y[2], s->y[3])) -
-                  fmin(fmin(s->y[0], s->y[1]), fmin(s->y[2], s->y[3]));
-  const real B = bx + by + (real)2;
+  const real B = (s->xmax - s->xmin) + (s->ymax - s->ymin) + (real)2;
   /* edges 0..4: v0 v1, v1 v2, v0 v2, v2 v3, v3 v0 */
   const int from[5] = {0, 1, 0, 2, 3}, to[5] = {1, 2, 2, 3, 0};
   real ox[5], oy[5], ex[5], ey[5], tol[5];
@@ -164,6 +162,9 @@ GL_INLINE float face_near_depth(const FaceScreen* s) {
 }
 
 /* A tile rectangle packed in 8 bytes (tile indices stay below 2^16): x0 | y0 << 16, x1 | y1 << 16. */
+GL_INLINE uint2 pack_rect(const int x0, const int y0, const int x1, const int y1) {
+  return (uint2)((uint)x0 | ((uint)y0 << 16), (uint)x1 | ((uint)y1 << 16));
+}
 GL_INLINE int4 unpack_rect(const uint2 p) {
   return (int4)((int)(p.x & 0xffffu), (int)(p.x >> 16), (int)(p.y & 0xffffu), (int)(p.y >> 16));
 }
@@ -339,7 +340,7 @@ void view_sort_count(__global const GlFace* restrict faces, __global const uint4
       const int tx0 = div_ts(r.x0, ts_magic), ty0 = div_ts(r.y0, ts_magic), tx1 = div_ts(r.x1, ts_magic),
                 ty1 = div_ts(r.y1, ts_magic);
       const uint f = f0 + (uint)c;
-      rects[f] = (uint2)((uint)tx0 | ((uint)ty0 << 16), (uint)tx1 | ((uint)ty1 << 16));
+      rects[f] = pack_rect(tx0, ty0, tx1, ty1);
       bins[f] = (ushort)bin[c]; /* GL_DEPTH_BINS <= 65536 */
       refs += (uint)((tx1 - tx0 + 1) * (ty1 - ty0 + 1));
       if (tx0 == tx1 && ty0 == ty1) { /* one tile: the box lies inside it */

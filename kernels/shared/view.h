@@ -76,13 +76,14 @@ GL_SHARED gl_u32 gl_count_chunks(const gl_u32 n) { return (n + GL_COUNT_CHUNK - 
    work-group's work-items run one after another on one thread between
    barriers, so a plain increment gives the same counts without the locked
    instruction, which waits for every scattered store before it. Only for
-   loops that are not vectorized across work-items. */
+   loops that are not vectorized across work-items. GL_GROUP_ADD adds v
+   the same way and returns nothing. */
 #ifdef GL_SERIAL_WORK_GROUPS
 #define GL_GROUP_INC(p) ((*(p))++)
-#define GL_GROUP_ADD(p, v) ((*(p)) += (v))
+#define GL_GROUP_ADD(p, v) ((void)((*(p)) += (v)))
 #else
 #define GL_GROUP_INC(p) atomic_inc(p)
-#define GL_GROUP_ADD(p, v) atomic_add(p, v)
+#define GL_GROUP_ADD(p, v) ((void)atomic_add(p, v))
 #endif
 
 /* Sample centres in image-plane pixels. */
