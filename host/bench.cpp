@@ -78,12 +78,14 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
   // Two-phase: sample once keeping the lists, then time transfer-function-only
   // re-composites (same transfer function: the same work as any other).
   const RenderResult kept = renderer.render_keep_lists();
-  std::vector<double> tf_only;
+  std::vector<double> tf_only, tf_composite;
   if (kept.stats.lists_kept) {
     renderer.recomposite();
     for (int r = 0; r < repeat; ++r) {
       renderer.set_transfer_function(scene.transfer_function);
-      tf_only.push_back(renderer.recomposite().stats.t_total);
+      const RenderStats st = renderer.recomposite().stats;
+      tf_only.push_back(st.t_total);
+      tf_composite.push_back(st.t_composite);
     }
   }
   nlohmann::json j;
@@ -95,7 +97,10 @@ std::string run_bench(Device& device, const Scene& scene, const SceneData& data,
   j["median_ms"] = {{"transform", median(transform)}, {"view_sort", median(sort)}, {"task_order", median(order)},
                     {"render", median(render)},       {"frame", median(frame)},   {"frame_wall", median(frame_wall)},
                     {"view_change", median(view_change)}, {"view_change_repeat", median(view_repeat)}};
-  if (!tf_only.empty()) j["median_ms"]["tf_only"] = median(tf_only);
+  if (!tf_only.empty()) {
+    j["median_ms"]["tf_only"] = median(tf_only);
+    j["median_ms"]["tf_composite"] = median(tf_composite);
+  }
   j["median_ms"]["view_sort_count"] = median(sort_count);
   j["median_ms"]["view_sort_allocate"] = median(sort_allocate);
   j["median_ms"]["view_sort_fill"] = median(sort_fill);

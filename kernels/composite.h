@@ -79,14 +79,16 @@ GL_INLINE int tf_grid_knot(__global const float* knots, __global const int* grid
 
 GL_INLINE void tf_knot_eval(__global const float* knots, const GlFrame fr, const int finite, const float u,
                             const int i, real* rho, real* r, real* g, real* b) {
-  __global const float* kn = knots + GL_KNOT_STRIDE * i;
-  const float du = u - kn[0];
-  const float a = kn[1] + du * kn[2];
+  /* int offsets from the one table pointer (not a pointer per hit), so a
+     vectorized loop gathers with 32-bit indices */
+  const int o = GL_KNOT_STRIDE * i;
+  const float du = u - knots[o];
+  const float a = knots[o + 1] + du * knots[o + 2];
   const real rr = -GL_LOG((real)1 - (real)fmin(a, 1.0f - (float)GL_OPACITY_CAP_GAP)) * (real)fr.inv_unit_distance;
   *rho = finite ? rr : (real)0;
-  *r = finite ? (real)(kn[3] + du * kn[4]) : (real)0;
-  *g = finite ? (real)(kn[5] + du * kn[6]) : (real)0;
-  *b = finite ? (real)(kn[7] + du * kn[8]) : (real)0;
+  *r = finite ? (real)(knots[o + 3] + du * knots[o + 4]) : (real)0;
+  *g = finite ? (real)(knots[o + 5] + du * knots[o + 6]) : (real)0;
+  *b = finite ? (real)(knots[o + 7] + du * knots[o + 8]) : (real)0;
 }
 
 GL_INLINE float tf_u(const GlFrame fr, const real s, const int finite) {
