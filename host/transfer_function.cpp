@@ -172,6 +172,13 @@ void DeviceTransferFunction::set(ClQueue& q, const TransferFunctionSpec& tf, con
   std::vector<float> knots;
   std::vector<int> grid;
   build_knots(tf, knots, grid);
+  // A short table padded to GL_TF_SELECT_KNOTS knots above every u (never
+  // selected): the kernels then select a knot's fields instead of gathering
+  // them (kernels/composite.h, tf_fast_select).
+  for (size_t k = knots.size() / GL_KNOT_STRIDE; k < GL_TF_SELECT_KNOTS; ++k) {
+    knots.push_back(2.0f);
+    knots.insert(knots.end(), GL_KNOT_STRIDE - 1, 0.0f);
+  }
   const int n_knots = int(knots.size() / GL_KNOT_STRIDE), tf_grid = int(grid.size());
   // The preintegrated model's table follows the knots (kernels/shared/frame.h).
   std::vector<float> preint;

@@ -8,7 +8,9 @@
 #include "shared/real.h"
 #include "shared/view.h"
 
+#ifndef GL_HIT_CHUNK
 #define GL_HIT_CHUNK 32
+#endif
 
 /* Sort key order of SPEC 6: t, then walls and geometry first, then face index. */
 GL_INLINE int hit_before(const Hit a, const Hit b) {
@@ -99,7 +101,7 @@ GL_INLINE float tf_u(const GlFrame fr, const real s, const int finite) {
 GL_INLINE void tf_fast(__global const float* knots, __global const int* grid, const GlFrame fr, const real s, real* rho,
                        real* r, real* g, real* b) {
 #ifdef GL_EXPERIMENT_FLAT_TF
-  *rho = s; *r = s; *g = s; *b = s; return;
+  *rho = s * (real)GL_EXPERIMENT_FLAT_TF; *r = s; *g = s; *b = s; return;
 #endif
   const int finite = fabs(s) <= (real)REAL_MAX; /* false for NaN and Inf */
   const float u = tf_u(fr, s, finite);
@@ -118,11 +120,50 @@ GL_INLINE void tf_fast(__global const float* knots, __global const int* grid, co
 GL_INLINE void tf_fast_grid(__global const float* knots, __global const int* grid, const GlFrame fr, const real s,
                             real* rho, real* r, real* g, real* b) {
 #ifdef GL_EXPERIMENT_FLAT_TF
-  *rho = s; *r = s; *g = s; *b = s; return;
+  *rho = s * (real)GL_EXPERIMENT_FLAT_TF; *r = s; *g = s; *b = s; return;
 #endif
   const int finite = fabs(s) <= (real)REAL_MAX;
   const float u = tf_u(fr, s, finite);
   tf_knot_eval(knots, fr, finite, u, tf_grid_knot(knots, grid, fr, u), rho, r, g, b);
+}
+
+/* tf_fast for a table of at most GL_TF_SELECT_KNOTS knots (the host pads a
+   shorter one with knots at u = 2, above every u): the knot with the last
+   u_k <= u found by compares and its fields taken by selects, from values
+   the same for every hit, instead of gathered per hit. Gathers cost ~20
+   cycles a hit on the machine bench/ measures; a loop over hits of this
+   vectorizes into compares and blends. The same knot, so the same bits. */
+GL_INLINE void tf_fast_select(__global const float* knots, const GlFrame fr, const real s, real* rho, real* r,
+                              real* g, real* b) {
+#ifdef GL_EXPERIMENT_FLAT_TF
+  *rho = s * (real)GL_EXPERIMENT_FLAT_TF; *r = s; *g = s; *b = s; return;
+#endif
+  const int finite = fabs(s) <= (real)REAL_MAX;
+  const float u = tf_u(fr, s, finite);
+  /* named scalars and an unrolled loop: an array here stayed in memory */
+  float k0 = knots[0], k1 = knots[1], k2 = knots[2], k3 = knots[3], k4 = knots[4], k5 = knots[5], k6 = knots[6],
+        k7 = knots[7], k8 = knots[8];
+#pragma unroll
+  for (int k = 1; k < GL_TF_SELECT_KNOTS; ++k) {
+    __global const float* kn = knots + GL_KNOT_STRIDE * k;
+    const int m = kn[0] <= u;
+    k0 = m ? kn[0] : k0;
+    k1 = m ? kn[1] : k1;
+    k2 = m ? kn[2] : k2;
+    k3 = m ? kn[3] : k3;
+    k4 = m ? kn[4] : k4;
+    k5 = m ? kn[5] : k5;
+    k6 = m ? kn[6] : k6;
+    k7 = m ? kn[7] : k7;
+    k8 = m ? kn[8] : k8;
+  }
+  const float du = u - k0;
+  const float a = k1 + du * k2;
+  const real rr = -GL_LOG((real)1 - (real)fmin(a, 1.0f - (float)GL_OPACITY_CAP_GAP)) * (real)fr.inv_unit_distance;
+  *rho = finite ? rr : (real)0;
+  *r = finite ? (real)(k3 + du * k4) : (real)0;
+  *g = finite ? (real)(k5 + du * k6) : (real)0;
+  *b = finite ? (real)(k7 + du * k8) : (real)0;
 }
 
 /* ---- The "exact" optical model (SPEC 6) ----
@@ -504,7 +545,13 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
     return;
   }
 #ifndef GL_EXPERIMENT_SCALAR_TF
-  if (a->fr.tf_grid > 0) {
+  if (a->fr.n_knots <= GL_TF_SELECT_KNOTS) {
+    /* whole groups of 8 (the vector width), so no hit falls to a scalar
+       remainder; the slots past cnt hold stale values nothing reads */
+    const int cnt8 = (cnt + 7) & ~7;
+    for (int q = 0; q < cnt8; ++q)
+      tf_fast_select(a->knots, a->fr, ch->s[q], &ch->rho[q], &ch->r[q], &ch->g[q], &ch->b[q]);
+  } else if (a->fr.tf_grid > 0) {
     for (int q = 0; q < cnt; ++q)
       tf_fast_grid(a->knots, a->knot_grid, a->fr, ch->s[q], &ch->rho[q], &ch->r[q], &ch->g[q], &ch->b[q]);
   } else

@@ -20,6 +20,9 @@
 
 /* A knot: u, then value and slope per unit u of opacity, red, green, blue. */
 #define GL_KNOT_STRIDE 9
+/* Tables of up to this many knots are padded to it (with knots at u = 2,
+   above every u) and read by compares and selects (composite.h). */
+#define GL_TF_SELECT_KNOTS 8
 
 /* SPEC 6: opacity is capped at 1 - GL_OPACITY_CAP_GAP before rho = -ln(1 - a)
    is taken, in the precision at hand: (T)1 - (T)GL_OPACITY_CAP_GAP. */

@@ -108,6 +108,42 @@ TEST(RenderKernel, DemoDatasetMatchesReference) {
   expect_matches_reference(j, d);
 }
 
+// The averaged model reads a transfer function of up to GL_TF_SELECT_KNOTS (8)
+// merged knots by compares and selects, a longer one through its uniform
+// index, and one whose knots lie closer than the finest index allows by a
+// linear search (kernels/composite.h): each against the reference, the
+// select path at its limit and one knot past it.
+TEST(RenderKernel, AveragedTransferFunctionsOfFewAndManyKnotsMatchReference) {
+  DemoDataset demo = make_demo_dataset();
+  std::vector<std::vector<double>> scalar;
+  for (size_t b = 0; b < demo.grid.blocks.size(); ++b)
+    scalar.push_back(derive_scalar(demo.solution, b, "velocity_magnitude"));
+  SceneData d = test::structured_data(demo.grid.blocks, scalar);
+  // Opacity points at u = 0 and at each of `inner` (colour points at 0 and
+  // 1): merged knots 0, the inner points, then 1.
+  auto with_opacity = [](const std::vector<double>& inner) {
+    json j = demo_scene_json("unused", "unused");
+    j["image"]["width"] = 64;
+    j["image"]["height"] = 48;
+    j["render"]["optical_model"] = "averaged";
+    j["transfer_function"]["color"] = json::array({json::array({0, 0.1, 0.2, 1}), json::array({1, 1, 0.8, 0.1})});
+    json op = json::array({json::array({0, 0.02})});
+    for (size_t k = 0; k < inner.size(); ++k)
+      op.push_back(json::array({inner[k], 0.05 + 0.5 * double(k % 3) / 2.0}));
+    op.push_back(json::array({1, 0.3}));
+    j["transfer_function"]["opacity"] = op;
+    return j;
+  };
+  const std::vector<double> six = {0.1, 0.25, 0.4, 0.55, 0.7, 0.85};  // 8 knots: the select path's limit
+  const std::vector<double> seven = {0.1, 0.2, 0.35, 0.5, 0.6, 0.75, 0.9};  // 9: the uniform index
+  const std::vector<double> close = {0.3, 0.30001, 0.6, 0.60001, 0.8, 0.80001, 0.9};  // 9, too close for it
+  for (const auto& inner : {std::vector<double>{0.5}, six, seven, close}) {
+    SCOPED_TRACE("merged knots: " + std::to_string(inner.size() + 2) + ", first inner " + std::to_string(inner[0]) +
+                 ", second " + std::to_string(inner.size() > 1 ? inner[1] : -1.0));
+    expect_matches_reference(with_opacity(inner), d);
+  }
+}
+
 TEST(RenderKernel, AnchorScenesAt64MatchReferenceWithEqualCrossingCounts) {
   if (!test::shared_available()) GTEST_SKIP() << "../shared not present";
   for (const char* name : {"bluntfin_anchor.json", "post_anchor.json"}) {
