@@ -100,7 +100,7 @@ GL_INLINE float tf_u(const GlFrame fr, const real s, const int finite) {
 
 GL_INLINE void tf_fast(__global const float* knots, __global const int* grid, const GlFrame fr, const real s, real* rho,
                        real* r, real* g, real* b) {
-#ifdef GL_EXPERIMENT_FLAT_TF
+#ifdef GL_EXPERIMENT_FLAT_TF /* diagnostics: no lookup, rho = s x the flag's value */
   *rho = s * (real)GL_EXPERIMENT_FLAT_TF; *r = s; *g = s; *b = s; return;
 #endif
   const int finite = fabs(s) <= (real)REAL_MAX; /* false for NaN and Inf */
@@ -119,7 +119,7 @@ GL_INLINE void tf_fast(__global const float* knots, __global const int* grid, co
    over a chunk of hits vectorizes; the same bits as tf_fast. */
 GL_INLINE void tf_fast_grid(__global const float* knots, __global const int* grid, const GlFrame fr, const real s,
                             real* rho, real* r, real* g, real* b) {
-#ifdef GL_EXPERIMENT_FLAT_TF
+#ifdef GL_EXPERIMENT_FLAT_TF /* diagnostics: no lookup, rho = s x the flag's value */
   *rho = s * (real)GL_EXPERIMENT_FLAT_TF; *r = s; *g = s; *b = s; return;
 #endif
   const int finite = fabs(s) <= (real)REAL_MAX;
@@ -135,7 +135,7 @@ GL_INLINE void tf_fast_grid(__global const float* knots, __global const int* gri
    vectorizes into compares and blends. The same knot, so the same bits. */
 GL_INLINE void tf_fast_select(__global const float* knots, const GlFrame fr, const real s, real* rho, real* r,
                               real* g, real* b) {
-#ifdef GL_EXPERIMENT_FLAT_TF
+#ifdef GL_EXPERIMENT_FLAT_TF /* diagnostics: no lookup, rho = s x the flag's value */
   *rho = s * (real)GL_EXPERIMENT_FLAT_TF; *r = s; *g = s; *b = s; return;
 #endif
   const int finite = fabs(s) <= (real)REAL_MAX;
@@ -569,7 +569,7 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
    1 - T reaches the termination. The one routine both the tile renderer and
    the two-phase compositing kernel call, so their images are bit-identical.
    X, Yup: the sample in image-plane pixels (for wall shading). */
-GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, const CompositeArgs* a, const real X,
+GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const CompositeArgs* a, const real X,
                                         const real Yup) {
   const GlFrame fr = a->fr;
   const real t0 = -a->t_center; /* t = 0 in list coordinates */
@@ -587,6 +587,10 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
   __global const float* ptab = a->knots + GL_KNOT_STRIDE * fr.n_knots;
   PreChunk pv; /* preintegrated: table values at the chunk's hits */
   if (preint && n > 0) preint_value(ptab, fr, list[0].s, &pv, 0);
+#ifdef GL_EXPERIMENT_LOAD_ONLY /* diagnostics, not an image: only read the list */
+  for (int k = 0; k < n; ++k) { C[0] += list[k].t; C[1] += list[k].s; ncross += 1; }
+  n = 0;
+#endif
   for (int k = 0; k < n; ++k) {
     const int j = k % GL_HIT_CHUNK;
     if (j == 0) load_chunk(&ch, list, k, min(GL_HIT_CHUNK, n - k), (averaged || preint) && !stopped, a, pt, prho, &pv);
@@ -596,6 +600,17 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, const int n, c
     h.key = ch.key[j];
     h.meta = ch.meta[j];
     real rho = 0, c0 = 0, c1 = 0, c2 = 0;
+#ifdef GL_EXPERIMENT_BARE_WALK
+    /* diagnostics, not an image: the averaged walk without parity, clipping,
+       walls or termination (every hit composited) */
+    rho = ch.rho[j]; c0 = ch.r[j]; c1 = ch.g[j]; c2 = ch.b[j];
+    C[0] += T * (pc0 + c0) * (real)0.5 * ch.alpha[j];
+    C[1] += T * (pc1 + c1) * (real)0.5 * ch.alpha[j];
+    C[2] += T * (pc2 + c2) * (real)0.5 * ch.alpha[j];
+    T *= (real)1 - ch.alpha[j];
+    pc0 = c0; pc1 = c1; pc2 = c2; ncross += 1;
+    continue;
+#endif
     if (averaged && !stopped) {
       rho = ch.rho[j];
       c0 = ch.r[j];
