@@ -45,6 +45,15 @@ json base_scene(int w, int h) {
                 {"opacity", json::array({json::array({0, 0.05}), json::array({0.4, 0.3}), json::array({1, 0.8})})}}}};
 }
 
+// The built-in demo dataset, velocity magnitude.
+SceneData demo_data() {
+  DemoDataset demo = make_demo_dataset();
+  std::vector<std::vector<double>> scalar;
+  for (size_t b = 0; b < demo.grid.blocks.size(); ++b)
+    scalar.push_back(derive_scalar(demo.solution, b, "velocity_magnitude"));
+  return test::structured_data(demo.grid.blocks, scalar);
+}
+
 Image render_kernel(const Scene& s, const SceneData& d) { return render_scene(device(), s, d).image; }
 
 void expect_matches_reference(const json& j, const SceneData& d, double rmse_max = 1e-5, double abs_max = 1e-3) {
@@ -97,11 +106,7 @@ TEST(RenderKernel, TwoOverlappingBlocksMatchReference) {
 }
 
 TEST(RenderKernel, DemoDatasetMatchesReference) {
-  DemoDataset demo = make_demo_dataset();
-  std::vector<std::vector<double>> scalar;
-  for (size_t b = 0; b < demo.grid.blocks.size(); ++b)
-    scalar.push_back(derive_scalar(demo.solution, b, "velocity_magnitude"));
-  SceneData d = test::structured_data(demo.grid.blocks, scalar);
+  SceneData d = demo_data();
   json j = demo_scene_json("unused", "unused");
   j["image"]["width"] = 64;
   j["image"]["height"] = 48;
@@ -114,11 +119,7 @@ TEST(RenderKernel, DemoDatasetMatchesReference) {
 // linear search (kernels/composite.h): each against the reference, the
 // select path at its limit and one knot past it.
 TEST(RenderKernel, AveragedTransferFunctionsOfFewAndManyKnotsMatchReference) {
-  DemoDataset demo = make_demo_dataset();
-  std::vector<std::vector<double>> scalar;
-  for (size_t b = 0; b < demo.grid.blocks.size(); ++b)
-    scalar.push_back(derive_scalar(demo.solution, b, "velocity_magnitude"));
-  SceneData d = test::structured_data(demo.grid.blocks, scalar);
+  SceneData d = demo_data();
   // Opacity points at u = 0 and at each of `inner` (colour points at 0 and
   // 1): merged knots 0, the inner points, then 1.
   auto with_opacity = [](const std::vector<double>& inner) {
