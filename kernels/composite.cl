@@ -36,12 +36,7 @@ __kernel void composite_lists(__global const Hit* store, __global const uint* of
 #ifdef GL_KNOWN_SHADE
     args.known_shade = shade[gs];
 #endif
-#ifdef GL_EXPERIMENT_EMPTY_WALK
-    const int cnt = 0;
-#else
-    const int cnt = (int)counts[gs];
-#endif
-    pixel_add(acc, &zmin, &ncross, composite_sample(store + offsets[gs], cnt, &args, X, Yup));
+    pixel_add(acc, &zmin, &ncross, composite_sample(store + offsets[gs], (int)counts[gs], &args, X, Yup));
   }
   pixel_write(rgba, zbuf, nbuf, pix, acc, zmin, ncross, t_center, SPP);
 }

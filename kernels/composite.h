@@ -79,18 +79,58 @@ GL_INLINE int tf_grid_knot(__global const float* knots, __global const int* grid
   return (i + 1 < fr.n_knots && knots[GL_KNOT_STRIDE * next] <= u) ? i + 1 : i;
 }
 
-GL_INLINE void tf_knot_eval(__global const float* knots, const GlFrame fr, const int finite, const float u,
-                            const int i, real* rho, real* r, real* g, real* b) {
-  /* int offsets from the one table pointer (not a pointer per hit), so a
-     vectorized loop gathers with 32-bit indices */
+/* One knot of the merged table (frame.h: GL_KNOT_STRIDE floats). */
+typedef struct {
+  float u, a, da, r, dr, g, dg, b, db; /* u, then value and slope per unit u of opacity, red, green, blue */
+} KnotVal;
+
+/* Knot i, read at int offsets from the one table pointer (not a pointer per
+   hit), so that a vectorized loop gathers with 32-bit indices. */
+GL_INLINE KnotVal knot_at(__global const float* knots, const int i) {
   const int o = GL_KNOT_STRIDE * i;
-  const float du = u - knots[o];
-  const float a = knots[o + 1] + du * knots[o + 2];
+  KnotVal k;
+  k.u = knots[o];
+  k.a = knots[o + 1];
+  k.da = knots[o + 2];
+  k.r = knots[o + 3];
+  k.dr = knots[o + 4];
+  k.g = knots[o + 5];
+  k.dg = knots[o + 6];
+  k.b = knots[o + 7];
+  k.db = knots[o + 8];
+  return k;
+}
+
+/* c where m, else k, field by field (selects a loop over hits vectorizes;
+   a select of the whole struct became a select of its address). */
+GL_INLINE KnotVal knot_pick(const int m, const KnotVal c, const KnotVal k) {
+  KnotVal v;
+  v.u = m ? c.u : k.u;
+  v.a = m ? c.a : k.a;
+  v.da = m ? c.da : k.da;
+  v.r = m ? c.r : k.r;
+  v.dr = m ? c.dr : k.dr;
+  v.g = m ? c.g : k.g;
+  v.dg = m ? c.dg : k.dg;
+  v.b = m ? c.b : k.b;
+  v.db = m ? c.db : k.db;
+  return v;
+}
+
+/* The averaged model's values at u in the interval from knot k: rho (from
+   the opacity, capped) and colour; 0 where s is not finite. */
+GL_INLINE void tf_knot_values(const GlFrame fr, const real s, const int finite, const float u, const KnotVal k,
+                              real* rho, real* r, real* g, real* b) {
+#ifdef GL_EXPERIMENT_FLAT_TF /* diagnostics: no lookup, rho = s x the flag's value */
+  *rho = s * (real)GL_EXPERIMENT_FLAT_TF; *r = s; *g = s; *b = s; return;
+#endif
+  const float du = u - k.u;
+  const float a = k.a + du * k.da;
   const real rr = -GL_LOG((real)1 - (real)fmin(a, 1.0f - (float)GL_OPACITY_CAP_GAP)) * (real)fr.inv_unit_distance;
   *rho = finite ? rr : (real)0;
-  *r = finite ? (real)(knots[o + 3] + du * knots[o + 4]) : (real)0;
-  *g = finite ? (real)(knots[o + 5] + du * knots[o + 6]) : (real)0;
-  *b = finite ? (real)(knots[o + 7] + du * knots[o + 8]) : (real)0;
+  *r = finite ? (real)(k.r + du * k.dr) : (real)0;
+  *g = finite ? (real)(k.g + du * k.dg) : (real)0;
+  *b = finite ? (real)(k.b + du * k.db) : (real)0;
 }
 
 GL_INLINE float tf_u(const GlFrame fr, const real s, const int finite) {
@@ -100,9 +140,6 @@ GL_INLINE float tf_u(const GlFrame fr, const real s, const int finite) {
 
 GL_INLINE void tf_fast(__global const float* knots, __global const int* grid, const GlFrame fr, const real s, real* rho,
                        real* r, real* g, real* b) {
-#ifdef GL_EXPERIMENT_FLAT_TF /* diagnostics: no lookup, rho = s x the flag's value */
-  *rho = s * (real)GL_EXPERIMENT_FLAT_TF; *r = s; *g = s; *b = s; return;
-#endif
   const int finite = fabs(s) <= (real)REAL_MAX; /* false for NaN and Inf */
   const float u = tf_u(fr, s, finite);
   int i;
@@ -112,58 +149,33 @@ GL_INLINE void tf_fast(__global const float* knots, __global const int* grid, co
     i = 0;
     for (int k = 1; k < fr.n_knots; ++k) i = knots[GL_KNOT_STRIDE * k] <= u ? k : i;
   }
-  tf_knot_eval(knots, fr, finite, u, i, rho, r, g, b);
+  tf_knot_values(fr, s, finite, u, knot_at(knots, i), rho, r, g, b);
 }
 
 /* tf_fast with the uniform index (fr.tf_grid > 0): no branch, so a loop
    over a chunk of hits vectorizes; the same bits as tf_fast. */
 GL_INLINE void tf_fast_grid(__global const float* knots, __global const int* grid, const GlFrame fr, const real s,
                             real* rho, real* r, real* g, real* b) {
-#ifdef GL_EXPERIMENT_FLAT_TF /* diagnostics: no lookup, rho = s x the flag's value */
-  *rho = s * (real)GL_EXPERIMENT_FLAT_TF; *r = s; *g = s; *b = s; return;
-#endif
   const int finite = fabs(s) <= (real)REAL_MAX;
   const float u = tf_u(fr, s, finite);
-  tf_knot_eval(knots, fr, finite, u, tf_grid_knot(knots, grid, fr, u), rho, r, g, b);
+  tf_knot_values(fr, s, finite, u, knot_at(knots, tf_grid_knot(knots, grid, fr, u)), rho, r, g, b);
 }
 
 /* tf_fast for a table of at most GL_TF_SELECT_KNOTS knots (the host pads a
    shorter one with knots at u = 2, above every u): the knot with the last
    u_k <= u found by compares and its fields taken by selects, from values
-   the same for every hit, instead of gathered per hit. Gathers cost ~20
-   cycles a hit on the machine bench/ measures; a loop over hits of this
-   vectorizes into compares and blends. The same knot, so the same bits. */
+   the same for every hit, instead of gathered per hit (a throwaway C loop
+   of the gathered lookup took ~20 cycles a hit on the machine bench/
+   measures); a loop over hits of this vectorizes into compares and blends.
+   The same knot, so the same bits. */
 GL_INLINE void tf_fast_select(__global const float* knots, const GlFrame fr, const real s, real* rho, real* r,
                               real* g, real* b) {
-#ifdef GL_EXPERIMENT_FLAT_TF /* diagnostics: no lookup, rho = s x the flag's value */
-  *rho = s * (real)GL_EXPERIMENT_FLAT_TF; *r = s; *g = s; *b = s; return;
-#endif
   const int finite = fabs(s) <= (real)REAL_MAX;
   const float u = tf_u(fr, s, finite);
-  /* named scalars and an unrolled loop: an array here stayed in memory */
-  float k0 = knots[0], k1 = knots[1], k2 = knots[2], k3 = knots[3], k4 = knots[4], k5 = knots[5], k6 = knots[6],
-        k7 = knots[7], k8 = knots[8];
+  KnotVal kv = knot_at(knots, 0);
 #pragma unroll
-  for (int k = 1; k < GL_TF_SELECT_KNOTS; ++k) {
-    __global const float* kn = knots + GL_KNOT_STRIDE * k;
-    const int m = kn[0] <= u;
-    k0 = m ? kn[0] : k0;
-    k1 = m ? kn[1] : k1;
-    k2 = m ? kn[2] : k2;
-    k3 = m ? kn[3] : k3;
-    k4 = m ? kn[4] : k4;
-    k5 = m ? kn[5] : k5;
-    k6 = m ? kn[6] : k6;
-    k7 = m ? kn[7] : k7;
-    k8 = m ? kn[8] : k8;
-  }
-  const float du = u - k0;
-  const float a = k1 + du * k2;
-  const real rr = -GL_LOG((real)1 - (real)fmin(a, 1.0f - (float)GL_OPACITY_CAP_GAP)) * (real)fr.inv_unit_distance;
-  *rho = finite ? rr : (real)0;
-  *r = finite ? (real)(k3 + du * k4) : (real)0;
-  *g = finite ? (real)(k5 + du * k6) : (real)0;
-  *b = finite ? (real)(k7 + du * k8) : (real)0;
+  for (int k = 1; k < GL_TF_SELECT_KNOTS; ++k) kv = knot_pick(knots[GL_KNOT_STRIDE * k] <= u, knot_at(knots, k), kv);
+  tf_knot_values(fr, s, finite, u, kv, rho, r, g, b);
 }
 
 /* ---- The "exact" optical model (SPEC 6) ----
@@ -589,6 +601,9 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const C
   if (preint && n > 0) preint_value(ptab, fr, list[0].s, &pv, 0);
 #ifdef GL_EXPERIMENT_LOAD_ONLY /* diagnostics, not an image: only read the list */
   for (int k = 0; k < n; ++k) { C[0] += list[k].t; C[1] += list[k].s; ncross += 1; }
+  n = 0;
+#endif
+#ifdef GL_EXPERIMENT_EMPTY_WALK /* diagnostics, not an image: every list taken as empty */
   n = 0;
 #endif
   for (int k = 0; k < n; ++k) {

@@ -209,11 +209,12 @@ GL_INLINE uint chunk_range(__global const uint4* ranges, const uint n_ranges, co
   return lo;
 }
 
-/* A sample index divided by the tile side in samples ts, without an integer
-   division (four per face in the image were a tenth of the count pass's
-   time on a CPU): floor(x * ceil(2^32 / ts) / 2^32), exact while
-   x * ts < 2^32, which the scene's limits keep (width <= 65536 pixels,
-   8 samples a side, tile <= 256: x * ts < 2^30). */
+/* x / ts for x >= 0 without an integer division (four per face in the
+   image were a tenth of the count pass's time on a CPU):
+   floor(x * ceil(2^32 / ts) / 2^32), exact while x * ts < 2^32. The count
+   pass divides sample indices by the tile side in samples (width <= 65536
+   pixels, 8 samples a side, tile <= 256: x * ts < 2^30), the fill tile rows
+   by its group count (both below 2^16). */
 GL_INLINE ulong tile_magic(const int ts) { return (((ulong)1 << 32) + (ulong)ts - 1) / (ulong)ts; }
 GL_INLINE int div_ts(const int x, const ulong magic) { return (int)(((ulong)(uint)x * magic) >> 32); }
 
