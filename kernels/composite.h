@@ -337,8 +337,9 @@ GL_INLINE void segment_exact(__constant const float* tf_color, __constant const 
 #define GL_PRE_GROUP 8
 #define GL_PRE_SLOTS (GL_PRE_GROUP + 3)
 typedef struct {
-  real hi[4][GL_PRE_SLOTS], lo[4][GL_PRE_SLOTS]; /* R and K (r, g, b) at u, as hi + lo */
-  real rho[GL_PRE_SLOTS], c[3][GL_PRE_SLOTS], u[GL_PRE_SLOTS];
+  real hi[GL_PRE_SLOTS][4], lo[GL_PRE_SLOTS][4]; /* R and K (r, g, b) at u, as hi + lo */
+  real rc[GL_PRE_SLOTS][4];                      /* rho and c (r, g, b) at u */
+  real u[GL_PRE_SLOTS];
   int fin[GL_PRE_SLOTS];
 } PreChunk;
 
@@ -358,11 +359,11 @@ GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const r
     const real hi0 = (real)p0[ch], hi1 = (real)p1[ch], lo0 = (real)p0[4 + ch], lo1 = (real)p1[4 + ch];
     const real d0 = (real)p0[8 + ch], d1 = (real)p1[8 + ch];
     const real D = (hi1 - hi0) + (lo1 - lo0);
-    v->hi[ch][q] = hi0;
-    v->lo[ch][q] = lo0 + (h01 * D + h * (h10 * d0 + h11 * d1)) + ext * (ext < 0 ? d0 : d1);
+    v->hi[q][ch] = hi0;
+    v->lo[q][ch] = lo0 + (h01 * D + h * (h10 * d0 + h11 * d1)) + ext * (ext < 0 ? d0 : d1);
   }
-  v->rho[q] = (real)p0[8] + f * ((real)p1[8] - (real)p0[8]);
-  for (int ch = 0; ch < 3; ++ch) v->c[ch][q] = (real)p0[12 + ch] + f * ((real)p1[12 + ch] - (real)p0[12 + ch]);
+  v->rc[q][0] = (real)p0[8] + f * ((real)p1[8] - (real)p0[8]);
+  for (int ch = 0; ch < 3; ++ch) v->rc[q][1 + ch] = (real)p0[12 + ch] + f * ((real)p1[12 + ch] - (real)p0[12 + ch]);
   v->u[q] = u;
   v->fin[q] = fin;
 }
@@ -372,16 +373,16 @@ GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const r
    its optical depth, alpha = 1 - exp(-tau), then alpha and colour. */
 GL_INLINE real preint_tau(const PreChunk* v, const int a, const int b, const real len) {
   const real du = v->u[b] - v->u[a];
-  const real dR = (v->hi[0][b] - v->hi[0][a]) + (v->lo[0][b] - v->lo[0][a]);
+  const real dR = (v->hi[b][0] - v->hi[a][0]) + (v->lo[b][0] - v->lo[a][0]);
   const int diff = fabs(du) > (real)GL_PREINT_MIN_DU;
-  const real tau = diff ? len * dR / du : len * (v->rho[a] + v->rho[b]) * (real)0.5;
+  const real tau = diff ? len * dR / du : len * (v->rc[a][0] + v->rc[b][0]) * (real)0.5;
   return fmax(tau, (real)0);
 }
 
 GL_INLINE void preint_colour(const PreChunk* v, const int a, const int b, const real tau, const real al, real* alpha,
                              real* c0, real* c1, real* c2) {
   const real du = v->u[b] - v->u[a];
-  const real dR = (v->hi[0][b] - v->hi[0][a]) + (v->lo[0][b] - v->lo[0][a]);
+  const real dR = (v->hi[b][0] - v->hi[a][0]) + (v->lo[b][0] - v->lo[a][0]);
   const int diff = fabs(du) > (real)GL_PREINT_MIN_DU;
   const real T = (real)1 - al;
   /* alpha / tau - T, by its series for small tau */
@@ -393,10 +394,10 @@ GL_INLINE void preint_colour(const PreChunk* v, const int a, const int b, const 
   const real inv_dR = (real)1 / (weighted ? dR : (real)1); /* one division for the three channels */
   real col[3];
   for (int ch = 0; ch < 3; ++ch) {
-    const real dK = (v->hi[1 + ch][b] - v->hi[1 + ch][a]) + (v->lo[1 + ch][b] - v->lo[1 + ch][a]);
-    const real mean = (real)0.5 * (v->c[ch][a] + v->c[ch][b]);
+    const real dK = (v->hi[b][1 + ch] - v->hi[a][1 + ch]) + (v->lo[b][1 + ch] - v->lo[a][1 + ch]);
+    const real mean = (real)0.5 * (v->rc[a][1 + ch] + v->rc[b][1 + ch]);
     const real cbar = weighted ? clamp(dK * inv_dR, (real)0, (real)1) : mean;
-    const real dc = v->c[ch][b] - v->c[ch][a];
+    const real dc = v->rc[b][1 + ch] - v->rc[a][1 + ch];
     col[ch] = ok ? (cbar - (real)0.5 * dc) * al + dc * fo : (real)0;
   }
   *c0 = col[0];
@@ -546,11 +547,10 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
       for (int q = 0; q < gn; ++q)
         preint_colour(pre, q, q + 1, tau[q], al[q], &ch->alpha[g0 + q], &ch->r[g0 + q], &ch->g[g0 + q], &ch->b[g0 + q]);
       for (int c4 = 0; c4 < 4; ++c4) {
-        pre->hi[c4][0] = pre->hi[c4][gn];
-        pre->lo[c4][0] = pre->lo[c4][gn];
+        pre->hi[0][c4] = pre->hi[gn][c4];
+        pre->lo[0][c4] = pre->lo[gn][c4];
+        pre->rc[0][c4] = pre->rc[gn][c4];
       }
-      for (int c3 = 0; c3 < 3; ++c3) pre->c[c3][0] = pre->c[c3][gn];
-      pre->rho[0] = pre->rho[gn];
       pre->u[0] = pre->u[gn];
       pre->fin[0] = pre->fin[gn];
     }
