@@ -107,6 +107,7 @@ void build_preintegration(const TransferFunctionSpec& tf, double unit_distance, 
       row[8 + t] = float(v[t]);
     }
     for (int ch = 0; ch < 3; ++ch) row[12 + ch] = float(c[ch]);
+    row[15] = row[8]; // rho again, after c: the kernel reads c and rho as one four-wide row
   }
 }
 

@@ -338,7 +338,7 @@ GL_INLINE void segment_exact(__constant const float* tf_color, __constant const 
 #define GL_PRE_SLOTS (GL_PRE_GROUP + 3)
 typedef struct {
   real hi[GL_PRE_SLOTS][4], lo[GL_PRE_SLOTS][4]; /* R and K (r, g, b) at u, as hi + lo */
-  real rc[GL_PRE_SLOTS][4];                      /* rho and c (r, g, b) at u */
+  real rc[GL_PRE_SLOTS][4];                      /* c (r, g, b) and rho at u: the table's last four floats */
   real u[GL_PRE_SLOTS];
   int fin[GL_PRE_SLOTS];
 } PreChunk;
@@ -362,8 +362,7 @@ GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const r
     v->hi[q][ch] = hi0;
     v->lo[q][ch] = lo0 + (h01 * D + h * (h10 * d0 + h11 * d1)) + ext * (ext < 0 ? d0 : d1);
   }
-  v->rc[q][0] = (real)p0[8] + f * ((real)p1[8] - (real)p0[8]);
-  for (int ch = 0; ch < 3; ++ch) v->rc[q][1 + ch] = (real)p0[12 + ch] + f * ((real)p1[12 + ch] - (real)p0[12 + ch]);
+  for (int c4 = 0; c4 < 4; ++c4) v->rc[q][c4] = (real)p0[12 + c4] + f * ((real)p1[12 + c4] - (real)p0[12 + c4]);
   v->u[q] = u;
   v->fin[q] = fin;
 }
@@ -375,7 +374,7 @@ GL_INLINE real preint_tau(const PreChunk* v, const int a, const int b, const rea
   const real du = v->u[b] - v->u[a];
   const real dR = (v->hi[b][0] - v->hi[a][0]) + (v->lo[b][0] - v->lo[a][0]);
   const int diff = fabs(du) > (real)GL_PREINT_MIN_DU;
-  const real tau = diff ? len * dR / du : len * (v->rc[a][0] + v->rc[b][0]) * (real)0.5;
+  const real tau = diff ? len * dR / du : len * (v->rc[a][3] + v->rc[b][3]) * (real)0.5;
   return fmax(tau, (real)0);
 }
 
@@ -395,9 +394,9 @@ GL_INLINE void preint_colour(const PreChunk* v, const int a, const int b, const 
   real col[3];
   for (int ch = 0; ch < 3; ++ch) {
     const real dK = (v->hi[b][1 + ch] - v->hi[a][1 + ch]) + (v->lo[b][1 + ch] - v->lo[a][1 + ch]);
-    const real mean = (real)0.5 * (v->rc[a][1 + ch] + v->rc[b][1 + ch]);
+    const real mean = (real)0.5 * (v->rc[a][ch] + v->rc[b][ch]);
     const real cbar = weighted ? clamp(dK * inv_dR, (real)0, (real)1) : mean;
-    const real dc = v->rc[b][1 + ch] - v->rc[a][1 + ch];
+    const real dc = v->rc[b][ch] - v->rc[a][ch];
     col[ch] = ok ? (cbar - (real)0.5 * dc) * al + dc * fo : (real)0;
   }
   *c0 = col[0];

@@ -13,7 +13,7 @@
 /* The preintegrated model's table follows the knots in the knot buffer:
    GL_PREINT_CELLS + 1 points u = e / GL_PREINT_CELLS, GL_PREINT_STRIDE floats
    each: R_hi, K_hi (r, g, b), R_lo, K_lo (r, g, b), rho, c rho (r, g, b),
-   c (r, g, b), 0; R(u) = integral of rho over [0, u], K(u) = integral of c rho,
+   c (r, g, b), rho; R(u) = integral of rho over [0, u], K(u) = integral of c rho,
    each as a float pair hi + lo. */
 #define GL_PREINT_CELLS 4096
 #define GL_PREINT_STRIDE 16
