@@ -2,7 +2,8 @@
 # Renders a fixed set of scenes with this checkout's gridlight and with the
 # one built from an earlier commit, and compares the images bit for bit
 # (RGBA, Z and N channels of the EXR files). Used to show that a refactoring
-# changed no image.
+# changed no image. The preintegrated cases need a base that knows that
+# model (e.g. 167877e); with 39c5d1c they are skipped.
 #   tools/compare_renders.sh [BASE_REV] [BUILD_DIR]
 # BASE_REV defaults to 39c5d1c (before the library redesign); it is built once
 # into build-base-<rev>/ (a git worktree plus its build). Needs ../shared.
@@ -66,6 +67,32 @@ for c in "${cases[@]}"; do
     fail=1
   fi
 done
+# The preintegrated model (the default since 2890994): compared only when the
+# base revision knows it (39c5d1c does not; pass a later one, e.g. 167877e).
+P="--set render.optical_model=preintegrated"
+pre_cases=(
+  "pre-bluntfin|$bf|$P"
+  "pre-post|$post|$P"
+  "pre-bluntfin-double|$bf|$P --set render.precision=double --set image.width=256 --set image.height=256"
+  "pre-bluntfin-spp4-tile8|$bf|$P --set image.samples_per_pixel=4 --set render.tile=8 --set image.width=256 --set image.height=256"
+  "pre-bluntfin-perspective|$bf|$P --set camera.projection=perspective --set camera.view_angle=35"
+  "pre-demo|demo|"
+  "pre-demo-perspective-inside|demo|--set camera={\"projection\":\"perspective\",\"position\":[0.2,0.1,0.3],\"focal_point\":[0.2,0.1,-1],\"view_angle\":70}"
+)
+if "$old" render demo -o "$work/probe.exr" -q $P >/dev/null 2>&1; then
+  for c in "${pre_cases[@]}"; do
+    IFS='|' read -r name scene extra <<< "$c"
+    # shellcheck disable=SC2086
+    "$old" render "$scene" -o "$work/$name-old.exr" --aux -q $extra >/dev/null
+    # shellcheck disable=SC2086
+    "$new" render "$scene" -o "$work/$name-new.exr" --aux -q $extra >/dev/null
+    n=$((n + 1))
+    if cmp -s "$work/$name-old.exr" "$work/$name-new.exr"; then echo "identical  $name"
+    else echo "DIFFERENT  $name"; fail=1; fi
+  done
+else
+  echo "skipped    ${#pre_cases[@]} preintegrated cases: $rev does not know the model" >&2
+fi
 # Two-phase: one view, the scene's and another transfer function, re-composited.
 for tool in old new; do
   bin="$old"; [ "$tool" = new ] && bin="$new"
