@@ -343,7 +343,16 @@ typedef struct {
   int fin[GL_PRE_SLOTS];
 } PreChunk;
 
-GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const real s, PreChunk* v, const int q) {
+/* Where value s falls in the table: the cell e, the position f in it, the
+   cubic Hermite weights h01, h10, h11 at f, and ext = u - clamp(u, 0, 1);
+   u (0 for a non-finite s) and fin go to slot q of v. Branch-free, so the
+   loop over a group that calls it vectorizes eight wide. */
+typedef struct {
+  real f[GL_PRE_GROUP], h01[GL_PRE_GROUP], h10[GL_PRE_GROUP], h11[GL_PRE_GROUP], ext[GL_PRE_GROUP];
+  int e[GL_PRE_GROUP];
+} PreCoords;
+
+GL_INLINE void preint_coords(const GlFrame fr, const real s, PreCoords* pc, const int i, PreChunk* v, const int q) {
   const int fin = fabs(s) <= (real)REAL_MAX;
   real u = fr.inv_range == 0 ? (real)0 : (s - (real)fr.range0) * (real)fr.inv_range;
   u = fin ? u : (real)0;
@@ -351,9 +360,21 @@ GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const r
   const real x = uc * (real)GL_PREINT_CELLS;
   const int e = min((int)x, GL_PREINT_CELLS - 1);
   const real f = x - (real)e, f2 = f * f, f3 = f2 * f;
-  const real h01 = (real)3 * f2 - (real)2 * f3, h10 = f3 - (real)2 * f2 + f, h11 = f3 - f2;
-  const real h = (real)1 / (real)GL_PREINT_CELLS, ext = u - uc;
-  __global const float* p0 = tab + GL_PREINT_STRIDE * e;
+  pc->e[i] = e;
+  pc->f[i] = f;
+  pc->h01[i] = (real)3 * f2 - (real)2 * f3;
+  pc->h10[i] = f3 - (real)2 * f2 + f;
+  pc->h11[i] = f3 - f2;
+  pc->ext[i] = u - uc;
+  v->u[q] = u;
+  v->fin[q] = fin;
+}
+
+/* The table values at entry i of pc into slot q of v: four wide per row. */
+GL_INLINE void preint_rows(__global const float* tab, const PreCoords* pc, const int i, PreChunk* v, const int q) {
+  const real f = pc->f[i], h01 = pc->h01[i], h10 = pc->h10[i], h11 = pc->h11[i], ext = pc->ext[i];
+  const real h = (real)1 / (real)GL_PREINT_CELLS;
+  __global const float* p0 = tab + GL_PREINT_STRIDE * pc->e[i];
   __global const float* p1 = p0 + GL_PREINT_STRIDE;
   for (int ch = 0; ch < 4; ++ch) {
     const real hi0 = (real)p0[ch], hi1 = (real)p1[ch], lo0 = (real)p0[4 + ch], lo1 = (real)p1[4 + ch];
@@ -363,8 +384,13 @@ GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const r
     v->lo[q][ch] = lo0 + (h01 * D + h * (h10 * d0 + h11 * d1)) + ext * (ext < 0 ? d0 : d1);
   }
   for (int c4 = 0; c4 < 4; ++c4) v->rc[q][c4] = (real)p0[12 + c4] + f * ((real)p1[12 + c4] - (real)p0[12 + c4]);
-  v->u[q] = u;
-  v->fin[q] = fin;
+}
+
+/* One value's table values, into slot q of v. */
+GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const real s, PreChunk* v, const int q) {
+  PreCoords pc;
+  preint_coords(fr, s, &pc, 0, v, q);
+  preint_rows(tab, &pc, 0, v, q);
 }
 
 /* A segment from slot a to slot b in three steps, each its own loop over a
@@ -538,7 +564,9 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
     /* r, g, b: the premultiplied colour of the segment ending at each hit */
     for (int g0 = 0; g0 < cnt; g0 += GL_PRE_GROUP) {
       const int gn = min(GL_PRE_GROUP, cnt - g0);
-      for (int q = 0; q < gn; ++q) preint_value(tab, a->fr, ch->s[g0 + q], pre, q + 1);
+      PreCoords pc;
+      for (int q = 0; q < gn; ++q) preint_coords(a->fr, ch->s[g0 + q], &pc, q, pre, q + 1);
+      for (int q = 0; q < gn; ++q) preint_rows(tab, &pc, q, pre, q + 1);
       real tau[GL_PRE_GROUP], al[GL_PRE_GROUP];
       tau[0] = preint_tau(pre, 0, 1, ch->t[g0] - (g0 > 0 ? ch->t[g0 - 1] : prev_t));
       for (int q = 1; q < gn; ++q) tau[q] = preint_tau(pre, q, q + 1, ch->t[g0 + q] - ch->t[g0 + q - 1]);
