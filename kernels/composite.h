@@ -335,6 +335,9 @@ GL_INLINE void segment_exact(__constant const float* tf_color, __constant const 
    q + 1 hit q, the last two a clipped segment's ends. Groups are small: every
    work-item of a tile (up to 1024) has its own copy on PoCL's thread stack. */
 #define GL_PRE_GROUP 8
+#if GL_HIT_CHUNK % GL_PRE_GROUP != 0
+#error "GL_HIT_CHUNK must be a multiple of GL_PRE_GROUP: a group's loops read all eight of its slots"
+#endif
 #define GL_PRE_SLOTS (GL_PRE_GROUP + 3)
 typedef struct {
   real hi[GL_PRE_SLOTS][4], lo[GL_PRE_SLOTS][4]; /* R and K (r, g, b) at u, as hi + lo */
@@ -393,9 +396,10 @@ GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const r
   preint_rows(tab, &pc, 0, v, q);
 }
 
-/* A segment from slot a to slot b in three steps, each its own loop over a
-   group (the middle one, exp, vectorizes like the averaged model's alpha):
-   its optical depth, alpha = 1 - exp(-tau), then alpha and colour. */
+/* A segment from slot a to slot b in four steps, each its own loop over a
+   group: its optical depth, alpha = 1 - exp(-tau), the weights of its
+   colour (these three vectorize eight wide, over all eight slots of the
+   group: no scalar remainder), then alpha and colour per segment. */
 GL_INLINE real preint_tau(const PreChunk* v, const int a, const int b, const real len) {
   const real du = v->u[b] - v->u[a];
   const real dR = (v->hi[b][0] - v->hi[a][0]) + (v->lo[b][0] - v->lo[a][0]);
@@ -404,19 +408,34 @@ GL_INLINE real preint_tau(const PreChunk* v, const int a, const int b, const rea
   return fmax(tau, (real)0);
 }
 
-GL_INLINE void preint_colour(const PreChunk* v, const int a, const int b, const real tau, const real al, real* alpha,
-                             real* c0, real* c1, real* c2) {
+/* What a segment's colour needs besides its ends' values, from its optical
+   depth tau and alpha al: one loop over a group, which vectorizes eight wide
+   (its two divisions included), then the channels per segment. */
+typedef struct {
+  real fo[GL_PRE_GROUP], inv_dR[GL_PRE_GROUP];
+  int weighted[GL_PRE_GROUP], ok[GL_PRE_GROUP];
+} PreWeights;
+
+GL_INLINE void preint_weights(const PreChunk* v, const int a, const int b, const real tau, const real al,
+                              PreWeights* w, const int i) {
   const real du = v->u[b] - v->u[a];
   const real dR = (v->hi[b][0] - v->hi[a][0]) + (v->lo[b][0] - v->lo[a][0]);
   const int diff = fabs(du) > (real)GL_PREINT_MIN_DU;
   const real T = (real)1 - al;
   /* alpha / tau - T, by its series for small tau */
-  const real fo = tau < (real)0.05
-                      ? tau * ((real)0.5 - tau * ((real)(1.0 / 3.0) - tau * ((real)0.125 - tau * ((real)(1.0 / 30.0) - tau * (real)(1.0 / 144.0)))))
-                      : al / fmax(tau, (real)0.05) - T;
-  const int ok = v->fin[a] && v->fin[b];
+  w->fo[i] = tau < (real)0.05
+                 ? tau * ((real)0.5 - tau * ((real)(1.0 / 3.0) - tau * ((real)0.125 - tau * ((real)(1.0 / 30.0) - tau * (real)(1.0 / 144.0)))))
+                 : al / fmax(tau, (real)0.05) - T;
+  w->ok[i] = v->fin[a] && v->fin[b];
   const int weighted = diff && dR != 0;
-  const real inv_dR = (real)1 / (weighted ? dR : (real)1); /* one division for the three channels */
+  w->weighted[i] = weighted;
+  w->inv_dR[i] = (real)1 / (weighted ? dR : (real)1); /* one division for the three channels */
+}
+
+GL_INLINE void preint_colour(const PreChunk* v, const int a, const int b, const real al, const PreWeights* w,
+                             const int i, real* alpha, real* c0, real* c1, real* c2) {
+  const real fo = w->fo[i], inv_dR = w->inv_dR[i];
+  const int weighted = w->weighted[i], ok = w->ok[i];
   real col[3];
   for (int ch = 0; ch < 3; ++ch) {
     const real dK = (v->hi[b][1 + ch] - v->hi[a][1 + ch]) + (v->lo[b][1 + ch] - v->lo[a][1 + ch]);
@@ -434,8 +453,10 @@ GL_INLINE void preint_colour(const PreChunk* v, const int a, const int b, const 
 /* alpha and premultiplied colour of the segment from slot a to slot b, length len. */
 GL_INLINE void preint_segment(const PreChunk* v, const int a, const int b, const real len, real* alpha, real* c0,
                               real* c1, real* c2) {
-  const real tau = preint_tau(v, a, b, len);
-  preint_colour(v, a, b, tau, GL_ALPHA(tau), alpha, c0, c1, c2);
+  const real tau = preint_tau(v, a, b, len), al = GL_ALPHA(tau);
+  PreWeights w;
+  preint_weights(v, a, b, tau, al, &w, 0);
+  preint_colour(v, a, b, al, &w, 0, alpha, c0, c1, c2);
 }
 
 /* Everything the compositing walk reads besides the sample's list. */
@@ -564,15 +585,19 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
     /* r, g, b: the premultiplied colour of the segment ending at each hit */
     for (int g0 = 0; g0 < cnt; g0 += GL_PRE_GROUP) {
       const int gn = min(GL_PRE_GROUP, cnt - g0);
+      /* the loops over all GL_PRE_GROUP slots also compute slots past the
+         chunk's hits, from stale values; nothing reads their results */
       PreCoords pc;
-      for (int q = 0; q < gn; ++q) preint_coords(a->fr, ch->s[g0 + q], &pc, q, pre, q + 1);
+      for (int q = 0; q < GL_PRE_GROUP; ++q) preint_coords(a->fr, ch->s[g0 + q], &pc, q, pre, q + 1);
       for (int q = 0; q < gn; ++q) preint_rows(tab, &pc, q, pre, q + 1);
       real tau[GL_PRE_GROUP], al[GL_PRE_GROUP];
       tau[0] = preint_tau(pre, 0, 1, ch->t[g0] - (g0 > 0 ? ch->t[g0 - 1] : prev_t));
-      for (int q = 1; q < gn; ++q) tau[q] = preint_tau(pre, q, q + 1, ch->t[g0 + q] - ch->t[g0 + q - 1]);
-      for (int q = 0; q < gn; ++q) al[q] = GL_ALPHA(tau[q]);
+      for (int q = 1; q < GL_PRE_GROUP; ++q) tau[q] = preint_tau(pre, q, q + 1, ch->t[g0 + q] - ch->t[g0 + q - 1]);
+      for (int q = 0; q < GL_PRE_GROUP; ++q) al[q] = GL_ALPHA(tau[q]);
+      PreWeights w;
+      for (int q = 0; q < GL_PRE_GROUP; ++q) preint_weights(pre, q, q + 1, tau[q], al[q], &w, q);
       for (int q = 0; q < gn; ++q)
-        preint_colour(pre, q, q + 1, tau[q], al[q], &ch->alpha[g0 + q], &ch->r[g0 + q], &ch->g[g0 + q], &ch->b[g0 + q]);
+        preint_colour(pre, q, q + 1, al[q], &w, q, &ch->alpha[g0 + q], &ch->r[g0 + q], &ch->g[g0 + q], &ch->b[g0 + q]);
       for (int c4 = 0; c4 < 4; ++c4) {
         pre->hi[0][c4] = pre->hi[gn][c4];
         pre->lo[0][c4] = pre->lo[gn][c4];
