@@ -342,6 +342,8 @@ GL_INLINE void segment_exact(__constant const float* tf_color, __constant const 
 typedef struct {
   real hi[GL_PRE_SLOTS][4], lo[GL_PRE_SLOTS][4]; /* R and K (r, g, b) at u, as hi + lo */
   real rc[GL_PRE_SLOTS][4];                      /* c (r, g, b) and rho at u: the table's last four floats */
+  real Rhi[GL_PRE_SLOTS], Rlo[GL_PRE_SLOTS], rho[GL_PRE_SLOTS]; /* R and rho again, one array each: the
+                                                                loops over segments read them eight wide */
   real u[GL_PRE_SLOTS];
   int fin[GL_PRE_SLOTS];
 } PreChunk;
@@ -387,6 +389,9 @@ GL_INLINE void preint_rows(__global const float* tab, const PreCoords* pc, const
     v->lo[q][ch] = lo0 + (h01 * D + h * (h10 * d0 + h11 * d1)) + ext * (ext < 0 ? d0 : d1);
   }
   for (int c4 = 0; c4 < 4; ++c4) v->rc[q][c4] = (real)p0[12 + c4] + f * ((real)p1[12 + c4] - (real)p0[12 + c4]);
+  v->Rhi[q] = v->hi[q][0];
+  v->Rlo[q] = v->lo[q][0];
+  v->rho[q] = v->rc[q][3];
 }
 
 /* One value's table values, into slot q of v. */
@@ -402,9 +407,9 @@ GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const r
    group: no scalar remainder), then alpha and colour per segment. */
 GL_INLINE real preint_tau(const PreChunk* v, const int a, const int b, const real len) {
   const real du = v->u[b] - v->u[a];
-  const real dR = (v->hi[b][0] - v->hi[a][0]) + (v->lo[b][0] - v->lo[a][0]);
+  const real dR = (v->Rhi[b] - v->Rhi[a]) + (v->Rlo[b] - v->Rlo[a]);
   const int diff = fabs(du) > (real)GL_PREINT_MIN_DU;
-  const real tau = diff ? len * dR / du : len * (v->rc[a][3] + v->rc[b][3]) * (real)0.5;
+  const real tau = diff ? len * dR / du : len * (v->rho[a] + v->rho[b]) * (real)0.5;
   return fmax(tau, (real)0);
 }
 
@@ -419,7 +424,7 @@ typedef struct {
 GL_INLINE void preint_weights(const PreChunk* v, const int a, const int b, const real tau, const real al,
                               PreWeights* w, const int i) {
   const real du = v->u[b] - v->u[a];
-  const real dR = (v->hi[b][0] - v->hi[a][0]) + (v->lo[b][0] - v->lo[a][0]);
+  const real dR = (v->Rhi[b] - v->Rhi[a]) + (v->Rlo[b] - v->Rlo[a]);
   const int diff = fabs(du) > (real)GL_PREINT_MIN_DU;
   const real T = (real)1 - al;
   /* alpha / tau - T, by its series for small tau */
@@ -603,6 +608,9 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
         pre->lo[0][c4] = pre->lo[gn][c4];
         pre->rc[0][c4] = pre->rc[gn][c4];
       }
+      pre->Rhi[0] = pre->Rhi[gn];
+      pre->Rlo[0] = pre->Rlo[gn];
+      pre->rho[0] = pre->rho[gn];
       pre->u[0] = pre->u[gn];
       pre->fin[0] = pre->fin[gn];
     }
