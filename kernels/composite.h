@@ -330,13 +330,18 @@ GL_INLINE void segment_exact(__constant const float* tf_color, __constant const 
    cancel). */
 #define GL_PREINT_MIN_DU 1e-4
 
-/* Table values at a group of GL_PRE_GROUP hits, structure of arrays so the
-   loops over a group vectorize: slot 0 holds the hit before the group, slot
-   q + 1 hit q, the last two a clipped segment's ends. Groups are small: every
-   work-item of a tile (up to 1024) has its own copy on PoCL's thread stack. */
-#define GL_PRE_GROUP 8
+/* Table values at a group of GL_PRE_GROUP hits: rows of four (R and K, c
+   and rho) for the loops per hit, and arrays for the loops over the group,
+   which vectorize eight wide. Slot 0 holds the hit before the group, slot
+   q + 1 hit q, the last two a clipped segment's ends. 16 hits a group (two
+   vectors) ran 14 % faster than 8 (TF-only; 32 no faster than 16): the
+   per-group work is paid half as often. Groups stay small: every work-item
+   of a tile (up to 1024) has its own copy on PoCL's thread stack. */
+#ifndef GL_PRE_GROUP
+#define GL_PRE_GROUP 16
+#endif
 #if GL_HIT_CHUNK % GL_PRE_GROUP != 0
-#error "GL_HIT_CHUNK must be a multiple of GL_PRE_GROUP: a group's loops read all eight of its slots"
+#error "GL_HIT_CHUNK must be a multiple of GL_PRE_GROUP: a group's loops read all of its slots"
 #endif
 #define GL_PRE_SLOTS (GL_PRE_GROUP + 3)
 typedef struct {
@@ -403,7 +408,7 @@ GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const r
 
 /* A segment from slot a to slot b in four steps, each its own loop over a
    group: its optical depth, alpha = 1 - exp(-tau), the weights of its
-   colour (these three vectorize eight wide, over all eight slots of the
+   colour (these three vectorize eight wide, over all the slots of the
    group: no scalar remainder), then alpha and colour per segment. */
 GL_INLINE real preint_tau(const PreChunk* v, const int a, const int b, const real len) {
   const real du = v->u[b] - v->u[a];
