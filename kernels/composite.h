@@ -336,9 +336,16 @@ GL_INLINE void segment_exact(__constant const float* tf_color, __constant const 
    q + 1 hit q, the last two a clipped segment's ends. 16 hits a group (two
    vectors) ran 14 % faster than 8 (TF-only; 32 no faster than 16): the
    per-group work is paid half as often. Groups stay small: every work-item
-   of a tile (up to 1024) has its own copy on PoCL's thread stack. */
+   of a tile (up to 1024) has its own copy on PoCL's thread stack, and 32 a
+   group overflowed it in double precision with 32 x 32 tiles (so did 32 a
+   group with 64-hit chunks in float). Double precision keeps 8 a group,
+   which leaves it the margin it had; it is not the fast path. */
 #ifndef GL_PRE_GROUP
+#ifdef GL_DOUBLE
+#define GL_PRE_GROUP 8
+#else
 #define GL_PRE_GROUP 16
+#endif
 #endif
 #if GL_HIT_CHUNK % GL_PRE_GROUP != 0
 #error "GL_HIT_CHUNK must be a multiple of GL_PRE_GROUP: a group's loops read all of its slots"
