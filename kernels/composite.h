@@ -417,10 +417,17 @@ GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const r
    group: its optical depth, alpha = 1 - exp(-tau), the weights of its
    colour (these three vectorize eight wide, over all the slots of the
    group: no scalar remainder), then alpha and colour per segment. */
+/* The segment's extent in u and in R; whether it is long enough in u for
+   the divided form (else the trapezoid on rho). */
+GL_INLINE int preint_span(const PreChunk* v, const int a, const int b, real* du, real* dR) {
+  *du = v->u[b] - v->u[a];
+  *dR = (v->Rhi[b] - v->Rhi[a]) + (v->Rlo[b] - v->Rlo[a]);
+  return fabs(*du) > (real)GL_PREINT_MIN_DU;
+}
+
 GL_INLINE real preint_tau(const PreChunk* v, const int a, const int b, const real len) {
-  const real du = v->u[b] - v->u[a];
-  const real dR = (v->Rhi[b] - v->Rhi[a]) + (v->Rlo[b] - v->Rlo[a]);
-  const int diff = fabs(du) > (real)GL_PREINT_MIN_DU;
+  real du, dR;
+  const int diff = preint_span(v, a, b, &du, &dR);
   const real tau = diff ? len * dR / du : len * (v->rho[a] + v->rho[b]) * (real)0.5;
   return fmax(tau, (real)0);
 }
@@ -435,9 +442,8 @@ typedef struct {
 
 GL_INLINE void preint_weights(const PreChunk* v, const int a, const int b, const real tau, const real al,
                               PreWeights* w, const int i) {
-  const real du = v->u[b] - v->u[a];
-  const real dR = (v->Rhi[b] - v->Rhi[a]) + (v->Rlo[b] - v->Rlo[a]);
-  const int diff = fabs(du) > (real)GL_PREINT_MIN_DU;
+  real du, dR;
+  const int diff = preint_span(v, a, b, &du, &dR);
   const real T = (real)1 - al;
   /* alpha / tau - T, by its series for small tau */
   w->fo[i] = tau < (real)0.05

@@ -53,8 +53,10 @@ cases=(
 )
 fail=0
 n=0
-for c in "${cases[@]}"; do
-  IFS='|' read -r name scene extra <<< "$c"
+# One case "name|scene|extra arguments": render it with both builds, compare.
+compare_case() {
+  local name scene extra
+  IFS='|' read -r name scene extra <<< "$1"
   # shellcheck disable=SC2086
   "$old" render "$scene" -o "$work/$name-old.exr" --aux -q $extra >/dev/null
   # shellcheck disable=SC2086
@@ -66,7 +68,8 @@ for c in "${cases[@]}"; do
     echo "DIFFERENT  $name"
     fail=1
   fi
-done
+}
+for c in "${cases[@]}"; do compare_case "$c"; done
 # The preintegrated model (the default since 2890994): compared only when the
 # base revision knows it (39c5d1c does not; pass a later one, e.g. 167877e).
 P="--set render.optical_model=preintegrated"
@@ -80,16 +83,7 @@ pre_cases=(
   "pre-demo-perspective-inside|demo|--set camera={\"projection\":\"perspective\",\"position\":[0.2,0.1,0.3],\"focal_point\":[0.2,0.1,-1],\"view_angle\":70}"
 )
 if "$old" render demo -o "$work/probe.exr" -q $P >/dev/null 2>&1; then
-  for c in "${pre_cases[@]}"; do
-    IFS='|' read -r name scene extra <<< "$c"
-    # shellcheck disable=SC2086
-    "$old" render "$scene" -o "$work/$name-old.exr" --aux -q $extra >/dev/null
-    # shellcheck disable=SC2086
-    "$new" render "$scene" -o "$work/$name-new.exr" --aux -q $extra >/dev/null
-    n=$((n + 1))
-    if cmp -s "$work/$name-old.exr" "$work/$name-new.exr"; then echo "identical  $name"
-    else echo "DIFFERENT  $name"; fail=1; fi
-  done
+  for c in "${pre_cases[@]}"; do compare_case "$c"; done
 else
   echo "skipped    ${#pre_cases[@]} preintegrated cases: $rev does not know the model" >&2
 fi
