@@ -583,11 +583,13 @@ GL_INLINE void parity_cross(Parity* p, const Hit h, __global const Hit* list, co
 
 /* A chunk of a list read from global memory once, with (averaged model) the
    transfer function and segment alphas computed in loops without branches
-   that vectorize; the walk then only accumulates. */
+   that vectorize; the walk then only accumulates. t, rho and alpha have 8
+   slots more than the chunk: the averaged model's loops over whole groups
+   of 8 read t and rho one past the group, and write alpha one past it. */
 typedef struct {
-  real t[GL_HIT_CHUNK], s[GL_HIT_CHUNK];
+  real t[GL_HIT_CHUNK + 8], s[GL_HIT_CHUNK];
   gl_u32 key[GL_HIT_CHUNK], meta[GL_HIT_CHUNK];
-  real rho[GL_HIT_CHUNK], r[GL_HIT_CHUNK], g[GL_HIT_CHUNK], b[GL_HIT_CHUNK], alpha[GL_HIT_CHUNK];
+  real rho[GL_HIT_CHUNK + 8], r[GL_HIT_CHUNK], g[GL_HIT_CHUNK], b[GL_HIT_CHUNK], alpha[GL_HIT_CHUNK + 8];
 } HitChunk;
 
 /* Loads list[k .. k + cnt) into ch; with_tf: also rho, colour and the alpha
@@ -634,11 +636,20 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
     }
     return;
   }
+  /* Averaged: slots cnt .. cnt8 (the next multiple of 8) repeat the last
+     hit, a segment of length 0, so that the loops below run over whole
+     groups of 8 without a scalar remainder, on values that are not stale
+     memory (which could hold denormals, slow in the vector units). */
+  const int cnt8 = (cnt + 7) & ~7;
+  for (int q = cnt; q <= cnt8; ++q) {
+    ch->t[q] = ch->t[cnt - 1];
+    ch->rho[q] = 0;
+    if (q < GL_HIT_CHUNK) ch->s[q] = ch->s[cnt - 1];
+  }
 #ifndef GL_EXPERIMENT_SCALAR_TF
   if (a->fr.n_knots <= GL_TF_SELECT_KNOTS) {
     /* whole groups of 8 (the vector width), so no hit falls to a scalar
-       remainder; the slots past cnt hold stale values nothing reads */
-    const int cnt8 = (cnt + 7) & ~7;
+       remainder; nothing reads the results past cnt */
     for (int q = 0; q < cnt8; ++q)
       tf_fast_select(a->knots, a->fr, ch->s[q], &ch->rho[q], &ch->r[q], &ch->g[q], &ch->b[q]);
   } else if (a->fr.tf_grid > 0) {
@@ -648,9 +659,13 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
 #endif
     for (int q = 0; q < cnt; ++q)
       tf_fast(a->knots, a->knot_grid, a->fr, ch->s[q], &ch->rho[q], &ch->r[q], &ch->g[q], &ch->b[q]);
-  /* the first hit's segment starts before the chunk; the others' loop has no select, and vectorizes */
+  /* the first hit's segment starts before the chunk; the segment from hit q
+     to hit q + 1 in a loop over whole groups of 8 that vectorizes (it ran
+     from q = 1 to cnt, so short lists took most of their exps in its scalar
+     remainder) */
   ch->alpha[0] = GL_ALPHA((prev_rho + ch->rho[0]) * (real)0.5 * (ch->t[0] - prev_t));
-  for (int q = 1; q < cnt; ++q) ch->alpha[q] = GL_ALPHA((ch->rho[q - 1] + ch->rho[q]) * (real)0.5 * (ch->t[q] - ch->t[q - 1]));
+  for (int q = 0; q < cnt8; ++q)
+    ch->alpha[q + 1] = GL_ALPHA((ch->rho[q] + ch->rho[q + 1]) * (real)0.5 * (ch->t[q + 1] - ch->t[q]));
 }
 
 /* Front-to-back compositing of one sample's sorted intersection list

@@ -484,8 +484,11 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
       const PixelCounts pc =
           finish_pixel(lid, pi, pj, lcnt, tf, &args, rgba, zbuf, nbuf, sample_counts, sample_offsets, store,
                        store_cursor);
-      atomic_add(&l_hits, pc.hits);
-      atomic_add(&l_nonempty, pc.nonempty);
+      /* GL_GROUP_ADD: the locked adds of every pixel were ~7 % of this
+         kernel's samples (perf, bluntfin_anchor); this loop over work-items
+         holds the walk's loops, so it is never vectorized across them. */
+      GL_GROUP_ADD(&l_hits, pc.hits);
+      GL_GROUP_ADD(&l_nonempty, pc.nonempty);
       if (pc.need) atomic_max(&l_need, pc.need);
     }
     barrier(CLK_LOCAL_MEM_FENCE);
