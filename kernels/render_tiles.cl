@@ -220,6 +220,36 @@ GL_INLINE void stage_chunk(__local TriCache* tc, __local FaceChunk* fc, const ui
     for (int i = 0; i < 8; ++i) setup_tri(tc, (int)q8 + i, fc, fr, tf.tile_sx, tf.tile_sy);
 }
 
+/* A hint that p will be read soon: on PoCL's CPU devices (where the host
+   sets GL_SERIAL_WORK_GROUPS) the compiler's prefetch instruction, elsewhere
+   OpenCL's own. */
+#ifdef GL_SERIAL_WORK_GROUPS
+#define GL_PREFETCH(p) __builtin_prefetch(p)
+#else
+#define GL_PREFETCH(p) prefetch((p), 1)
+#endif
+
+/* Prefetches ahead of the staging, a few addresses per work-item, issued
+   between its scans so that the misses overlap the scans' arithmetic
+   instead of stalling the staging loops (in front-to-back order a tile's
+   faces, and their nodes, lie all over memory: at depth ~200 the staging
+   was half of the render). The face records of the chunk after next, and
+   the nodes of the next chunk, whose records the step before prefetched. */
+GL_INLINE void prefetch_ahead(const uint lid, const uint first_ref, const uint base, const uint nf,
+                              __global const uint* refs, __global const GlFace* faces, __global const real* nodes) {
+#ifndef GL_EXPERIMENT_NO_PREFETCH
+  const uint a = base + 2 * GL_CHUNK + lid;
+  if (lid < GL_CHUNK && a < nf) GL_PREFETCH(&faces[refs[first_ref + a]]);
+  const uint b = base + GL_CHUNK + (lid >> 1);
+  if (lid < 2 * GL_CHUNK && b < nf) {
+    __global const GlFace* f = &faces[refs[first_ref + b]];
+    const uint k = 2 * (lid & 1);
+    GL_PREFETCH(&nodes[4 * (size_t)f->v[k]]);
+    GL_PREFETCH(&nodes[4 * (size_t)f->v[k + 1]]);
+  }
+#endif
+}
+
 /* The crossing of cached triangle q by the ray of tile sample (sx, sy), from
    its three edge values o (all positive: inside, oriented). */
 GL_INLINE Hit crossing(__local const TriCache* tc, const int q, const real o[3], const int sx, const real y,
@@ -476,6 +506,7 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
 #ifndef GL_EXPERIMENT_NO_SCAN
       for (uint q = lid; q < 2 * chunk; q += L_SIZE) scan_triangle(&tc, (int)q, lcnt, fr, tf);
 #endif
+      prefetch_ahead(lid, first, base, nf, refs, faces, nodes);
     }
     barrier(CLK_LOCAL_MEM_FENCE);
 
