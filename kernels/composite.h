@@ -583,22 +583,29 @@ GL_INLINE void parity_cross(Parity* p, const Hit h, __global const Hit* list, co
 
 /* A chunk of a list read from global memory once, with (averaged model) the
    transfer function and segment alphas computed in loops without branches
-   that vectorize; the walk then only accumulates. t, rho and alpha have 8
-   slots more than the chunk: the averaged model's loops over whole groups
-   of 8 read t and rho one past the group, and write alpha one past it. */
+   that vectorize; the walk then only accumulates. Hit q's t and rho are at
+   GL_CH_LEAD + q (CH_T, CH_RHO), with the hit before the chunk at q = -1, so
+   that the segment ending at every hit, the chunk's first included, comes
+   from one loop over whole groups of 8 whose loads stay aligned to the
+   vector width. */
+#define GL_CH_LEAD 8
 typedef struct {
-  real t[GL_HIT_CHUNK + 8], s[GL_HIT_CHUNK];
+  real t[GL_CH_LEAD + GL_HIT_CHUNK], s[GL_HIT_CHUNK];
   gl_u32 key[GL_HIT_CHUNK], meta[GL_HIT_CHUNK];
-  real rho[GL_HIT_CHUNK + 8], r[GL_HIT_CHUNK], g[GL_HIT_CHUNK], b[GL_HIT_CHUNK], alpha[GL_HIT_CHUNK + 8];
+  real rho[GL_CH_LEAD + GL_HIT_CHUNK], r[GL_HIT_CHUNK], g[GL_HIT_CHUNK], b[GL_HIT_CHUNK], alpha[GL_HIT_CHUNK];
 } HitChunk;
+#define CH_T(ch, q) ((ch)->t[GL_CH_LEAD + (q)])
+#define CH_RHO(ch, q) ((ch)->rho[GL_CH_LEAD + (q)])
 
 /* Loads list[k .. k + cnt) into ch; with_tf: also rho, colour and the alpha
    of the segment ending at each hit (the first starts at prev_t, prev_rho). */
 GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, const int cnt, const int with_tf,
                           const CompositeArgs* a, const real prev_t, const real prev_rho, PreChunk* pre) {
+  CH_T(ch, -1) = prev_t;
+  CH_RHO(ch, -1) = prev_rho;
   for (int q = 0; q < cnt; ++q) {
     const Hit hq = list[k + q];
-    ch->t[q] = hq.t;
+    CH_T(ch, q) = hq.t;
     ch->s[q] = hq.s;
     ch->key[q] = hq.key;
     ch->meta[q] = hq.meta;
@@ -616,8 +623,7 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
       for (int q = 0; q < GL_PRE_GROUP; ++q) preint_coords(a->fr, ch->s[g0 + q], &pc, q, pre, q + 1);
       for (int q = 0; q < gn; ++q) preint_rows(tab, &pc, q, pre, q + 1);
       real tau[GL_PRE_GROUP], al[GL_PRE_GROUP];
-      tau[0] = preint_tau(pre, 0, 1, ch->t[g0] - (g0 > 0 ? ch->t[g0 - 1] : prev_t));
-      for (int q = 1; q < GL_PRE_GROUP; ++q) tau[q] = preint_tau(pre, q, q + 1, ch->t[g0 + q] - ch->t[g0 + q - 1]);
+      for (int q = 0; q < GL_PRE_GROUP; ++q) tau[q] = preint_tau(pre, q, q + 1, CH_T(ch, g0 + q) - CH_T(ch, g0 + q - 1));
       for (int q = 0; q < GL_PRE_GROUP; ++q) al[q] = GL_ALPHA(tau[q]);
       PreWeights w;
       for (int q = 0; q < GL_PRE_GROUP; ++q) preint_weights(pre, q, q + 1, tau[q], al[q], &w, q);
@@ -636,36 +642,35 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
     }
     return;
   }
-  /* Averaged: slots cnt .. cnt8 (the next multiple of 8) repeat the last
-     hit, a segment of length 0, so that the loops below run over whole
+  /* Averaged: slots cnt .. cnt8 - 1 (to the next multiple of 8) repeat the
+     last hit, a segment of length 0, so that the loops below run over whole
      groups of 8 without a scalar remainder, on values that are not stale
      memory (which could hold denormals, slow in the vector units). */
   const int cnt8 = (cnt + 7) & ~7;
-  for (int q = cnt; q <= cnt8; ++q) {
-    ch->t[q] = ch->t[cnt - 1];
-    ch->rho[q] = 0;
-    if (q < GL_HIT_CHUNK) ch->s[q] = ch->s[cnt - 1];
+  for (int q = cnt; q < cnt8; ++q) {
+    CH_T(ch, q) = CH_T(ch, cnt - 1);
+    CH_RHO(ch, q) = 0;
+    ch->s[q] = ch->s[cnt - 1];
   }
 #ifndef GL_EXPERIMENT_SCALAR_TF
   if (a->fr.n_knots <= GL_TF_SELECT_KNOTS) {
     /* whole groups of 8 (the vector width), so no hit falls to a scalar
        remainder; nothing reads the results past cnt */
     for (int q = 0; q < cnt8; ++q)
-      tf_fast_select(a->knots, a->fr, ch->s[q], &ch->rho[q], &ch->r[q], &ch->g[q], &ch->b[q]);
+      tf_fast_select(a->knots, a->fr, ch->s[q], &CH_RHO(ch, q), &ch->r[q], &ch->g[q], &ch->b[q]);
   } else if (a->fr.tf_grid > 0) {
     for (int q = 0; q < cnt; ++q)
-      tf_fast_grid(a->knots, a->knot_grid, a->fr, ch->s[q], &ch->rho[q], &ch->r[q], &ch->g[q], &ch->b[q]);
+      tf_fast_grid(a->knots, a->knot_grid, a->fr, ch->s[q], &CH_RHO(ch, q), &ch->r[q], &ch->g[q], &ch->b[q]);
   } else
 #endif
     for (int q = 0; q < cnt; ++q)
-      tf_fast(a->knots, a->knot_grid, a->fr, ch->s[q], &ch->rho[q], &ch->r[q], &ch->g[q], &ch->b[q]);
-  /* the first hit's segment starts before the chunk; the segment from hit q
-     to hit q + 1 in a loop over whole groups of 8 that vectorizes (it ran
-     from q = 1 to cnt, so short lists took most of their exps in its scalar
-     remainder) */
-  ch->alpha[0] = GL_ALPHA((prev_rho + ch->rho[0]) * (real)0.5 * (ch->t[0] - prev_t));
+      tf_fast(a->knots, a->knot_grid, a->fr, ch->s[q], &CH_RHO(ch, q), &ch->r[q], &ch->g[q], &ch->b[q]);
+  /* the segment ending at each hit (the first starts at the hit before the
+     chunk) in one loop over whole groups of 8 that vectorizes; it ran from
+     q = 1 to cnt, so short lists took most of their exps in its scalar
+     remainder */
   for (int q = 0; q < cnt8; ++q)
-    ch->alpha[q + 1] = GL_ALPHA((ch->rho[q] + ch->rho[q + 1]) * (real)0.5 * (ch->t[q + 1] - ch->t[q]));
+    ch->alpha[q] = GL_ALPHA((CH_RHO(ch, q - 1) + CH_RHO(ch, q)) * (real)0.5 * (CH_T(ch, q) - CH_T(ch, q - 1)));
 }
 
 /* Front-to-back compositing of one sample's sorted intersection list
@@ -703,7 +708,7 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const C
     const int j = k % GL_HIT_CHUNK;
     if (j == 0) load_chunk(&ch, list, k, min(GL_HIT_CHUNK, n - k), (averaged || preint) && !stopped, a, pt, prho, &pv);
     Hit h;
-    h.t = ch.t[j];
+    h.t = CH_T(&ch, j);
     h.s = ch.s[j];
     h.key = ch.key[j];
     h.meta = ch.meta[j];
@@ -711,7 +716,7 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const C
 #ifdef GL_EXPERIMENT_BARE_WALK
     /* diagnostics, not an image: the averaged walk without parity, clipping,
        walls or termination (every hit composited) */
-    rho = ch.rho[j]; c0 = ch.r[j]; c1 = ch.g[j]; c2 = ch.b[j];
+    rho = CH_RHO(&ch, j); c0 = ch.r[j]; c1 = ch.g[j]; c2 = ch.b[j];
     C[0] += T * (pc0 + c0) * (real)0.5 * ch.alpha[j];
     C[1] += T * (pc1 + c1) * (real)0.5 * ch.alpha[j];
     C[2] += T * (pc2 + c2) * (real)0.5 * ch.alpha[j];
@@ -720,7 +725,7 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const C
     continue;
 #endif
     if (averaged && !stopped) {
-      rho = ch.rho[j];
+      rho = CH_RHO(&ch, j);
       c0 = ch.r[j];
       c1 = ch.g[j];
       c2 = ch.b[j];
