@@ -220,20 +220,21 @@ GL_INLINE void stage_chunk(__local TriCache* tc, __local FaceChunk* fc, const ui
     for (int i = 0; i < 8; ++i) setup_tri(tc, (int)q8 + i, fc, fr, tf.tile_sx, tf.tile_sy);
 }
 
-/* A hint that p will be read soon: on PoCL's CPU devices (where the host
-   sets GL_SERIAL_WORK_GROUPS) the compiler's prefetch instruction, elsewhere
-   OpenCL's own. */
+/* A hint that the cache line at p will be read soon: on PoCL's CPU devices
+   (where the host sets GL_SERIAL_WORK_GROUPS) the compiler's prefetch
+   instruction, elsewhere OpenCL's own (whose pointer must be to a built-in
+   type: a char, for any record). */
 #ifdef GL_SERIAL_WORK_GROUPS
 #define GL_PREFETCH(p) __builtin_prefetch(p)
 #else
-#define GL_PREFETCH(p) prefetch((p), 1)
+#define GL_PREFETCH(p) prefetch((__global const char*)(p), 1)
 #endif
 
 /* Prefetches ahead of the staging, a few addresses per work-item, issued
    between its scans so that the misses overlap the scans' arithmetic
    instead of stalling the staging loops (in front-to-back order a tile's
-   faces, and their nodes, lie all over memory: at depth ~200 the staging
-   was half of the render). The face records of the chunk after next, and
+   faces, and their nodes, lie all over memory: at depth ~200 staging them
+   is a fifth of the render). The face records of the chunk after next, and
    the nodes of the next chunk, whose records the step before prefetched. */
 GL_INLINE void prefetch_ahead(const uint lid, const uint first_ref, const uint base, const uint nf,
                               __global const uint* refs, __global const GlFace* faces, __global const real* nodes) {
@@ -515,9 +516,10 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
       const PixelCounts pc =
           finish_pixel(lid, pi, pj, lcnt, tf, &args, rgba, zbuf, nbuf, sample_counts, sample_offsets, store,
                        store_cursor);
-      /* GL_GROUP_ADD: the locked adds of every pixel were ~7 % of this
-         kernel's samples (perf, bluntfin_anchor); this loop over work-items
-         holds the walk's loops, so it is never vectorized across them. */
+      /* GL_GROUP_ADD: the instructions after the locked adds of every pixel
+         held ~7 % of this kernel's samples (perf, bluntfin_anchor); this
+         loop over work-items holds the walk's loops, so it is never
+         vectorized across them. */
       GL_GROUP_ADD(&l_hits, pc.hits);
       GL_GROUP_ADD(&l_nonempty, pc.nonempty);
       if (pc.need) atomic_max(&l_need, pc.need);
