@@ -416,9 +416,9 @@ GL_INLINE void preint_value(__global const float* tab, const GlFrame fr, const r
 /* A segment from slot a to slot b in four steps, each its own loop over a
    group: its optical depth, alpha = 1 - exp(-tau), the weights of its
    colour (these three vectorize eight wide, over all the slots of the
-   group: no scalar remainder), then alpha and colour per segment. */
-/* The segment's extent in u and in R; whether it is long enough in u for
-   the divided form (else the trapezoid on rho). */
+   group: no scalar remainder), then alpha and colour per segment.
+   preint_span: the segment's extent in u and in R, and whether it is long
+   enough in u for the divided form (else the trapezoid on rho). */
 GL_INLINE int preint_span(const PreChunk* v, const int a, const int b, real* du, real* dR) {
   *du = v->u[b] - v->u[a];
   *dR = (v->Rhi[b] - v->Rhi[a]) + (v->Rlo[b] - v->Rlo[a]);
@@ -642,10 +642,11 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
     }
     return;
   }
-  /* Averaged: slots cnt .. cnt8 - 1 (to the next multiple of 8) repeat the
-     last hit, a segment of length 0, so that the loops below run over whole
-     groups of 8 without a scalar remainder, on values that are not stale
-     memory (which could hold denormals, slow in the vector units). */
+  /* Averaged: the loops below run over whole groups of 8 (no scalar
+     remainder); slots cnt .. cnt8 - 1 repeat the last hit, a segment of
+     length 0, so that they compute on defined values, not on whatever an
+     earlier chunk left (nothing reads their results; without this the
+     render measured 3-5 % slower in a slow phase, the TF-only no slower) */
   const int cnt8 = (cnt + 7) & ~7;
   for (int q = cnt; q < cnt8; ++q) {
     CH_T(ch, q) = CH_T(ch, cnt - 1);
