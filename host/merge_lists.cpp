@@ -68,15 +68,7 @@ void MergedLists<Real>::add(KeptLists<Real>& batch, const std::vector<cl_uint2>&
   set_args(add_counts_, "add_counts", counts_, batch.sample_counts(), next_counts_, cl_ulong(samples_));
   run_1d(q_, add_counts_, samples_, 64, "add_counts");
   exclusive_scan(q_, next_counts_, next_offsets_, samples_);
-  // The merged total: the last sample's offset and length.
-  auto last = [this](const DeviceBuffer<uint32_t>& b, const char* what) {
-    uint32_t v = 0;
-    q_.runtime().count_enqueue("clEnqueueReadBuffer", what);
-    cl_check(q_.queue().enqueueReadBuffer(b.buffer(), CL_TRUE, (samples_ - 1) * sizeof(uint32_t), sizeof(uint32_t), &v),
-             "clEnqueueReadBuffer", what);
-    return uint64_t(v);
-  };
-  const uint64_t total = last(next_offsets_, "merged list offsets") + last(next_counts_, "merged list lengths");
+  const uint64_t total = scan_total(q_, next_counts_, next_offsets_, samples_, "merged list lengths");
   const uint64_t hit = KeptLists<Real>::hit_bytes();
   // total < total_: the scan wrapped past 2^32.
   if (total < total_ || !lists_fit(q_.info(), total, hit))

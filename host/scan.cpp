@@ -18,4 +18,17 @@ void exclusive_scan(ClQueue& q, DeviceBuffer<uint32_t>& in, DeviceBuffer<uint32_
   }
 }
 
+uint64_t scan_total(ClQueue& q, const DeviceBuffer<uint32_t>& in, const DeviceBuffer<uint32_t>& out, size_t n,
+                    const char* what) {
+  if (n == 0) return 0;
+  auto last = [&](const DeviceBuffer<uint32_t>& b) {
+    uint32_t v = 0;
+    q.runtime().count_enqueue("clEnqueueReadBuffer", what);
+    cl_check(q.queue().enqueueReadBuffer(b.buffer(), CL_TRUE, (n - 1) * sizeof(uint32_t), sizeof(uint32_t), &v),
+             "clEnqueueReadBuffer", what);
+    return uint64_t(v);
+  };
+  return last(out) + last(in);
+}
+
 }  // namespace gridlight

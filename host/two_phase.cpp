@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "host/scan.h"
 #include "host/shared_types.h"
@@ -58,6 +60,14 @@ bool KeptLists<Real>::allocate(uint64_t intersections) {
   const uint64_t bytes = intersections * hit_bytes();
   if (!lists_fit(q_.info(), intersections, hit_bytes())) return false;
   exclusive_scan(q_, counts_, offsets_, samples_);
+  // The store is sized from the tile pass's crossing count, its offsets come
+  // from the per-sample lengths: one count taken twice. Were they to differ
+  // (a kernel bug), the store pass would write past the store.
+  const uint64_t listed = scan_total(q_, counts_, offsets_, samples_, "sample list lengths");
+  if (listed != intersections)
+    throw std::logic_error("two-phase lists: the per-sample list lengths add up to " + std::to_string(listed) +
+                           " crossings, the tile pass counted " + std::to_string(intersections) +
+                           "; the lists are not stored");
   // Grown, never shrunk while the view lasts: a render in batches stores
   // every batch's lists in it, and fresh pages cost their clearing.
   store_.grow(q_, size_t(std::max<uint64_t>(bytes, 1)), "kept intersection lists");
