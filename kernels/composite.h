@@ -674,6 +674,15 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
     ch->alpha[q] = GL_ALPHA((CH_RHO(ch, q - 1) + CH_RHO(ch, q)) * (real)0.5 * (CH_T(ch, q) - CH_T(ch, q - 1)));
 }
 
+/* How many of list[k + 1 .. n) N counts (SPEC 8: faces of the data, not
+   geometry): after a stop at hit k, every later crossing has t > 0. */
+GL_INLINE real ncross_after(__global const Hit* list, const int k, const int n, const int n_geometry) {
+  if (n_geometry == 0) return (real)(n - 1 - k);
+  real c = 0;
+  for (int m = k + 1; m < n; ++m) c += GL_META_KIND(list[m].meta) != GL_FACE_GEOMETRY ? (real)1 : (real)0;
+  return c;
+}
+
 /* Front-to-back compositing of one sample's sorted intersection list
    (SPEC 6): per-block parity decides inside segments, segments are clipped
    at t = 0, the first wall with t > 0 ends the ray, and the ray stops once
@@ -705,9 +714,64 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const C
 #ifdef GL_EXPERIMENT_EMPTY_WALK /* diagnostics, not an image: every list taken as empty */
   n = 0;
 #endif
+  /* plain chunks (below) keep parity in 64 bits */
+  const int plain_ok = (averaged || preint) && fr.n_blocks <= 64;
   for (int k = 0; k < n; ++k) {
     const int j = k % GL_HIT_CHUNK;
-    if (j == 0) load_chunk(&ch, list, k, min(GL_HIT_CHUNK, n - k), (averaged || preint) && !stopped, a, pt, prho, &pv);
+    if (j == 0) {
+      const int cnt = min(GL_HIT_CHUNK, n - k);
+      load_chunk(&ch, list, k, cnt, (averaged || preint) && !stopped, a, pt, prho, &pv);
+      /* A plain chunk: no wall or geometry, every hit past t = 0 and no
+         segment to clip there (the hit before it, if any, at t >= 0). Its
+         hits are walked below without the branches of the general walk
+         (the wall stop, the clip, the kinds): the same operations in the
+         same order, a segment that is not inside adding alpha 0 and colour
+         0, which leave C and T as they were (both finite and >= 0). */
+      int plain = plain_ok && !stopped && CH_T(&ch, 0) > t0 && (k == 0 || CH_T(&ch, -1) >= t0);
+      int surfaces = 0;
+      for (int q = 0; q < cnt; ++q) surfaces |= GL_IS_SURFACE(GL_META_KIND(ch.meta[q]));
+      if (plain && !surfaces) {
+        const real term = (real)fr.termination;
+        int q = 0;
+        for (; q < cnt; ++q) {
+          const real tq = CH_T(&ch, q), tp = CH_T(&ch, q - 1);
+          const int w = (parity.odd > 0) & (tq - tp > 0);
+          const real alpha = w ? ch.alpha[q] : (real)0;
+          if (averaged) {
+            const real c0 = ch.r[q], c1 = ch.g[q], c2 = ch.b[q];
+            C[0] += T * (pc0 + c0) * (real)0.5 * alpha;
+            C[1] += T * (pc1 + c1) * (real)0.5 * alpha;
+            C[2] += T * (pc2 + c2) * (real)0.5 * alpha;
+            pc0 = c0;
+            pc1 = c1;
+            pc2 = c2;
+          } else {
+            C[0] += T * (w ? ch.r[q] : (real)0);
+            C[1] += T * (w ? ch.g[q] : (real)0);
+            C[2] += T * (w ? ch.b[q] : (real)0);
+          }
+          T *= (real)1 - alpha;
+          z = w ? fmin(z, tp) : z;
+          const uint meta = ch.meta[q], blk = GL_META_BLOCK(meta);
+          const ulong ext = GL_META_KIND(meta) == GL_FACE_EXTERNAL; /* no walls here */
+          parity.bits ^= ext << blk;
+          parity.odd += ext ? (((parity.bits >> blk) & 1) ? 1 : -1) : 0;
+          ncross += 1;
+          if (w && (real)1 - T >= term) break;
+        }
+        if (q < cnt) { /* stopped at hit k + q: count the rest as the general walk does */
+          stopped = 1;
+          ncross += ncross_after(list, k + q, n, fr.n_geometry);
+          break;
+        }
+        k += cnt - 1;
+        pt = CH_T(&ch, cnt - 1);
+        ps = ch.s[cnt - 1];
+        prho = averaged ? CH_RHO(&ch, cnt - 1) : (real)0;
+        if (!averaged) pc0 = pc1 = pc2 = 0;
+        continue;
+      }
+    }
     Hit h;
     h.t = CH_T(&ch, j);
     h.s = ch.s[j];
@@ -790,11 +854,7 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const C
     if (stopped && h.t > t0) {
       /* The list is sorted: every later crossing has t > 0 too. Nothing else
          after the stop matters but how many of them N counts. */
-      if (fr.n_geometry == 0) {
-        ncross += (real)(n - 1 - k);
-      } else {
-        for (int m = k + 1; m < n; ++m) ncross += GL_META_KIND(list[m].meta) != GL_FACE_GEOMETRY ? (real)1 : (real)0;
-      }
+      ncross += ncross_after(list, k, n, fr.n_geometry);
       break;
     }
     pt = h.t;

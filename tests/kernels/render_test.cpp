@@ -159,6 +159,52 @@ TEST(RenderKernel, AnchorScenesAt64MatchReferenceWithEqualCrossingCounts) {
   }
 }
 
+// SPEC 6's Z channel: the t where a pixel's first contribution starts (an
+// inside segment or a wall), the minimum over its samples, infinite where
+// none. Against the reference on the anchors for every optical model, with
+// a wall that ends some rays and a perspective camera whose near segments
+// are clipped at t = 0. Tolerance: float t, 1e-5 of the depth range.
+TEST(RenderKernel, ZIsWhereTheFirstContributionStartsLikeTheReference) {
+  if (!test::shared_available()) GTEST_SKIP() << "../shared not present";
+  struct Case {
+    const char* scene;
+    std::vector<std::string> extra;
+  };
+  const std::vector<Case> cases = {
+      {"bluntfin_anchor.json", {}},
+      {"bluntfin_anchor.json", {"render.optical_model=preintegrated"}},
+      {"bluntfin_anchor.json", {"render.optical_model=exact"}},
+      {"post_anchor.json", {"render.optical_model=preintegrated", "render.termination=0.9"}},
+      {"bluntfin_anchor.json", {R"(walls=[{"block":0,"surface":"jmin","color":[0.9,0.6,0.3]}])"}},
+      {"bluntfin_anchor.json",
+       {"camera.projection=perspective", "camera.view_angle=35", "render.optical_model=preintegrated"}},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> o = {"image.width=64", "image.height=64"};
+    o.insert(o.end(), c.extra.begin(), c.extra.end());
+    std::string trace = c.scene;
+    for (const std::string& e : c.extra) trace += " " + e;
+    SCOPED_TRACE(trace);
+    Scene s = load_scene(test::shared_path(std::string("scenes/") + c.scene), o);
+    SceneData d = load_scene_data(s);
+    const test::VersusReference v = test::versus_reference(s, d);
+    float lo = INFINITY, hi = -INFINITY;
+    size_t finite = 0;
+    for (float z : v.reference.z)
+      if (std::isfinite(z)) lo = std::min(lo, z), hi = std::max(hi, z), ++finite;
+    ASSERT_GT(finite, v.reference.z.size() / 10);
+    const double tol = 1e-5 * std::max(1.0, double(hi) - double(lo) + std::fabs(double(hi)));
+    for (size_t p = 0; p < v.reference.z.size(); ++p) {
+      const float zk = v.kernel.z[p], zr = v.reference.z[p];
+      if (std::isinf(zr)) {
+        ASSERT_TRUE(std::isinf(zk)) << "pixel " << p << ": Z " << zk << ", the reference has none";
+      } else {
+        ASSERT_NEAR(zk, zr, tol) << "pixel " << p;
+      }
+    }
+  }
+}
+
 TEST(RenderKernel, RaysThroughNodesAndEdgesCrossEvenlyWithoutSeamsAndMatchTheSlabFormula) {
   // Nodes on integers; samples land exactly on nodes and edges.
   SceneData d = make_data({box_block(9, 9, 4, 0, 8, 0, 8, 0, 3)}, [](double, double, double) { return 0.5; });
