@@ -786,7 +786,11 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const C
   n = 0;
 #endif
   /* plain chunks (below) keep parity in 64 bits */
+#ifdef GL_EXPERIMENT_BARE_WALK
+  const int plain_ok = 0; /* the experiment is the general walk's bare form */
+#else
   const int plain_ok = (averaged || preint) && fr.n_blocks <= 64;
+#endif
   for (int k = 0; k < n; ++k) {
     const int j = k % GL_HIT_CHUNK;
     if (j == 0) {
