@@ -162,9 +162,38 @@ TEST(RenderKernel, AnchorScenesAt64MatchReferenceWithEqualCrossingCounts) {
 // SPEC 6's Z channel: the t where a pixel's first contribution starts (an
 // inside segment or a wall), the minimum over its samples, infinite where
 // none. Against the reference on the anchors for every optical model, with
-// a wall that ends some rays and a perspective camera whose near segments
-// are clipped at t = 0. Tolerance: float t, 1e-5 of the depth range.
+// a wall that ends some rays, and from a perspective camera inside a grid,
+// whose first segments are clipped at t = 0 (the walk's other branch).
+// Tolerance: float t, 1e-5 of the depth range plus the farthest depth.
+namespace {
+void expect_z_like_reference(const test::VersusReference& v) {
+  float lo = INFINITY, hi = -INFINITY;
+  size_t finite = 0;
+  for (float z : v.reference.z)
+    if (std::isfinite(z)) lo = std::min(lo, z), hi = std::max(hi, z), ++finite;
+  ASSERT_GT(finite, v.reference.z.size() / 10);
+  const double tol = 1e-5 * std::max(1.0, double(hi) - double(lo) + std::fabs(double(hi)));
+  for (size_t p = 0; p < v.reference.z.size(); ++p) {
+    const float zk = v.kernel.z[p], zr = v.reference.z[p];
+    if (std::isinf(zr)) {
+      ASSERT_TRUE(std::isinf(zk)) << "pixel " << p << ": Z " << zk << ", the reference has none";
+    } else {
+      ASSERT_NEAR(zk, zr, tol) << "pixel " << p;
+    }
+  }
+}
+}  // namespace
+
 TEST(RenderKernel, ZIsWhereTheFirstContributionStartsLikeTheReference) {
+  for (const char* model : {"averaged", "preintegrated"}) {
+    SCOPED_TRACE(std::string("inside the grid, ") + model);
+    SceneData d = make_data({box_block(8, 8, 8, -2, 2, -2, 2, -2, 2, 0.05)});
+    json j = base_scene(32, 32);
+    j["camera"] = {{"projection", "perspective"}, {"position", {0.1, 0.2, 0.3}}, {"focal_point", {0.1, 0.2, -1}},
+                   {"view_up", {0, 1, 0}}, {"view_angle", 60}};
+    j["render"]["optical_model"] = model;
+    expect_z_like_reference(test::versus_reference(parse_scene(j, ""), d));
+  }
   if (!test::shared_available()) GTEST_SKIP() << "../shared not present";
   struct Case {
     const char* scene;
@@ -187,21 +216,7 @@ TEST(RenderKernel, ZIsWhereTheFirstContributionStartsLikeTheReference) {
     SCOPED_TRACE(trace);
     Scene s = load_scene(test::shared_path(std::string("scenes/") + c.scene), o);
     SceneData d = load_scene_data(s);
-    const test::VersusReference v = test::versus_reference(s, d);
-    float lo = INFINITY, hi = -INFINITY;
-    size_t finite = 0;
-    for (float z : v.reference.z)
-      if (std::isfinite(z)) lo = std::min(lo, z), hi = std::max(hi, z), ++finite;
-    ASSERT_GT(finite, v.reference.z.size() / 10);
-    const double tol = 1e-5 * std::max(1.0, double(hi) - double(lo) + std::fabs(double(hi)));
-    for (size_t p = 0; p < v.reference.z.size(); ++p) {
-      const float zk = v.kernel.z[p], zr = v.reference.z[p];
-      if (std::isinf(zr)) {
-        ASSERT_TRUE(std::isinf(zk)) << "pixel " << p << ": Z " << zk << ", the reference has none";
-      } else {
-        ASSERT_NEAR(zk, zr, tol) << "pixel " << p;
-      }
-    }
+    expect_z_like_reference(test::versus_reference(s, d));
   }
 }
 
