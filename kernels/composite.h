@@ -803,9 +803,12 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const C
          same order, a segment that is not inside adding alpha 0 and colour
          0, which leave C and T as they were (both finite and >= 0). */
       int plain = plain_ok && !stopped && CH_T(&ch, 0) > t0 && (k == 0 || CH_T(&ch, -1) >= t0);
-      int surfaces = 0;
-      for (int q = 0; q < cnt; ++q) surfaces |= GL_IS_SURFACE(GL_META_KIND(ch.meta[q]));
-      if (plain && !surfaces) {
+      if (plain) {
+        int surfaces = 0;
+        for (int q = 0; q < cnt; ++q) surfaces |= GL_IS_SURFACE(GL_META_KIND(ch.meta[q]));
+        plain = !surfaces;
+      }
+      if (plain) {
         PlainWalk pw = {T, {C[0], C[1], C[2]}, z, pc0, pc1, pc2, parity.bits, parity.odd};
         const int q = averaged ? plain_walk_averaged(&ch, cnt, (real)fr.termination, &pw)
                                : plain_walk_preintegrated(&ch, cnt, (real)fr.termination, &pw);
