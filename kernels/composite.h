@@ -675,75 +675,54 @@ GL_INLINE void load_chunk(HitChunk* ch, __global const Hit* list, const int k, c
 }
 
 /* The walk of a plain chunk (composite_sample): what it carries from hit to
-   hit, in locals of its own loop. */
+   hit. */
 typedef struct {
   real T, C[3], z;
   real pc0, pc1, pc2; /* averaged: the previous hit's colour */
-  ulong bits;         /* Parity */
-  int odd;
+  Parity parity;
 } PlainWalk;
 
-/* One hit of a plain chunk: whether the segment ending at it is inside
-   (parity before it) and of length > 0; then its parity (no walls here:
-   only external faces flip it). */
-#define PLAIN_SEGMENT(ch, q, w, tp)                                  \
-  const real tp = CH_T(ch, (q) - 1);                                 \
-  const int w = (odd > 0) & (CH_T(ch, q) - tp > 0)
-#define PLAIN_PARITY(ch, q)                                          \
-  do {                                                               \
-    const uint meta_ = (ch)->meta[q], blk_ = GL_META_BLOCK(meta_);   \
-    const ulong ext_ = GL_META_KIND(meta_) == GL_FACE_EXTERNAL;      \
-    bits ^= ext_ << blk_;                                            \
-    odd += ext_ ? (((bits >> blk_) & 1) ? 1 : -1) : 0;               \
-  } while (0)
-
-/* Both return the hit the ray stopped at, or cnt. A segment that is not
-   inside adds alpha 0 and colour 0: C and T stay as they were (both finite
-   and >= 0), as where the general walk skips it. */
-GL_INLINE int plain_walk_averaged(const HitChunk* ch, const int cnt, const real term, PlainWalk* p) {
+/* Walks a plain chunk's cnt hits, in locals of its own loop (in the
+   walk's, PoCL kept T, z and the parity on the stack); returns the hit the
+   ray stopped at, or cnt. Per hit: the segment ending at it counts when it
+   is inside (parity before the hit) and of length > 0; one that does not
+   adds alpha 0 and colour 0, which leave C and T as they were (both finite
+   and >= 0), as where the general walk skips it; then the hit's parity (no
+   walls here: only external faces flip it). Called with `averaged` a
+   constant, so that each model gets a loop of its own. */
+GL_INLINE int plain_walk(const HitChunk* ch, const int cnt, const real term, const int averaged, PlainWalk* p) {
   real T = p->T, C0 = p->C[0], C1 = p->C[1], C2 = p->C[2], z = p->z, pc0 = p->pc0, pc1 = p->pc1, pc2 = p->pc2;
-  ulong bits = p->bits;
-  int odd = p->odd, q = 0;
+  ulong bits = p->parity.bits;
+  int odd = p->parity.odd, q = 0;
   for (; q < cnt; ++q) {
-    PLAIN_SEGMENT(ch, q, w, tp);
+    const real tp = CH_T(ch, q - 1);
+    const int w = (odd > 0) & (CH_T(ch, q) - tp > 0);
     const real alpha = w ? ch->alpha[q] : (real)0;
-    const real c0 = ch->r[q], c1 = ch->g[q], c2 = ch->b[q];
-    C0 += T * (pc0 + c0) * (real)0.5 * alpha;
-    C1 += T * (pc1 + c1) * (real)0.5 * alpha;
-    C2 += T * (pc2 + c2) * (real)0.5 * alpha;
+    if (averaged) {
+      const real c0 = ch->r[q], c1 = ch->g[q], c2 = ch->b[q];
+      C0 += T * (pc0 + c0) * (real)0.5 * alpha;
+      C1 += T * (pc1 + c1) * (real)0.5 * alpha;
+      C2 += T * (pc2 + c2) * (real)0.5 * alpha;
+      pc0 = c0;
+      pc1 = c1;
+      pc2 = c2;
+    } else { /* preintegrated: the chunk holds each segment's premultiplied colour */
+      C0 += T * (w ? ch->r[q] : (real)0);
+      C1 += T * (w ? ch->g[q] : (real)0);
+      C2 += T * (w ? ch->b[q] : (real)0);
+    }
     T *= (real)1 - alpha;
-    pc0 = c0;
-    pc1 = c1;
-    pc2 = c2;
     z = w ? fmin(z, tp) : z;
-    PLAIN_PARITY(ch, q);
+    const uint meta = ch->meta[q], blk = GL_META_BLOCK(meta);
+    const ulong ext = GL_META_KIND(meta) == GL_FACE_EXTERNAL;
+    bits ^= ext << blk;
+    odd += ext ? (((bits >> blk) & 1) ? 1 : -1) : 0;
     if (w && (real)1 - T >= term) break;
   }
   p->T = T, p->C[0] = C0, p->C[1] = C1, p->C[2] = C2, p->z = z, p->pc0 = pc0, p->pc1 = pc1, p->pc2 = pc2;
-  p->bits = bits, p->odd = odd;
+  p->parity.bits = bits, p->parity.odd = odd;
   return q;
 }
-
-GL_INLINE int plain_walk_preintegrated(const HitChunk* ch, const int cnt, const real term, PlainWalk* p) {
-  real T = p->T, C0 = p->C[0], C1 = p->C[1], C2 = p->C[2], z = p->z;
-  ulong bits = p->bits;
-  int odd = p->odd, q = 0;
-  for (; q < cnt; ++q) {
-    PLAIN_SEGMENT(ch, q, w, tp);
-    const real alpha = w ? ch->alpha[q] : (real)0;
-    C0 += T * (w ? ch->r[q] : (real)0);
-    C1 += T * (w ? ch->g[q] : (real)0);
-    C2 += T * (w ? ch->b[q] : (real)0);
-    T *= (real)1 - alpha;
-    z = w ? fmin(z, tp) : z;
-    PLAIN_PARITY(ch, q);
-    if (w && (real)1 - T >= term) break;
-  }
-  p->T = T, p->C[0] = C0, p->C[1] = C1, p->C[2] = C2, p->z = z, p->bits = bits, p->odd = odd;
-  return q;
-}
-#undef PLAIN_SEGMENT
-#undef PLAIN_PARITY
 
 /* How many of list[k + 1 .. n) N counts (SPEC 8: faces of the data, not
    geometry): after a stop at hit k, every later crossing has t > 0. */
@@ -809,9 +788,9 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const C
         plain = !surfaces;
       }
       if (plain) {
-        PlainWalk pw = {T, {C[0], C[1], C[2]}, z, pc0, pc1, pc2, parity.bits, parity.odd};
-        const int q = averaged ? plain_walk_averaged(&ch, cnt, (real)fr.termination, &pw)
-                               : plain_walk_preintegrated(&ch, cnt, (real)fr.termination, &pw);
+        PlainWalk pw = {T, {C[0], C[1], C[2]}, z, pc0, pc1, pc2, parity};
+        const real term = (real)fr.termination;
+        const int q = averaged ? plain_walk(&ch, cnt, term, 1, &pw) : plain_walk(&ch, cnt, term, 0, &pw);
         T = pw.T;
         C[0] = pw.C[0];
         C[1] = pw.C[1];
@@ -820,8 +799,7 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const C
         pc0 = pw.pc0;
         pc1 = pw.pc1;
         pc2 = pw.pc2;
-        parity.bits = pw.bits;
-        parity.odd = pw.odd;
+        parity = pw.parity;
         if (q < cnt) { /* stopped at hit k + q: count the rest as the general walk does */
           ncross += (real)(q + 1);
           stopped = 1;
@@ -832,8 +810,7 @@ GL_INLINE SampleResult composite_sample(__global const Hit* list, int n, const C
         k += cnt - 1;
         pt = CH_T(&ch, cnt - 1);
         ps = ch.s[cnt - 1];
-        prho = averaged ? CH_RHO(&ch, cnt - 1) : (real)0;
-        if (!averaged) pc0 = pc1 = pc2 = 0;
+        prho = averaged ? CH_RHO(&ch, cnt - 1) : (real)0; /* preintegrated: pc0..2 stay 0 */
         continue;
       }
     }
