@@ -220,6 +220,22 @@ GL_INLINE void stage_chunk(__local TriCache* tc, __local FaceChunk* fc, const ui
     for (int i = 0; i < 8; ++i) setup_tri(tc, (int)q8 + i, fc, fr, tf.tile_sx, tf.tile_sy);
 }
 
+/* for (uint v = 0; v < n; ++v), its iterations shared by the work-group's
+   work-items. Where they run one after another (GL_SERIAL_WORK_GROUPS:
+   PoCL's CPU devices, which turn the work-items into a loop) the first runs
+   them all in one plain loop: the scan of a chunk's triangles and the
+   pixels' compositing ran 3-5 % faster so than as PoCL's loop over
+   work-items (bench/README.md, ninth round). Elsewhere work-item lid runs
+   lid, lid + L_SIZE, ... Either way the iterations run in ascending order
+   within a work-item, and each tile's lists are sorted before use. */
+#ifdef GL_SERIAL_WORK_GROUPS
+#define GL_SHARE_LOOP(v, n) \
+  if (lid == 0)             \
+    for (uint v = 0; v < (uint)(n); ++v)
+#else
+#define GL_SHARE_LOOP(v, n) for (uint v = lid; v < (uint)(n); v += L_SIZE)
+#endif
+
 /* A hint that the cache line at p will be read soon: on PoCL's CPU devices
    (where the host sets GL_SERIAL_WORK_GROUPS) the compiler's prefetch
    instruction, elsewhere OpenCL's own (whose pointer must be to a built-in
@@ -306,6 +322,7 @@ GL_INLINE void scan_triangle(__local const TriCache* tc, const int q, __local ui
 #endif
       real8 ov[3];
       intr8 front = (intr8)(-1), back = (intr8)(-1);
+#pragma unroll
       for (int k = 0; k < 3; ++k) {
 #ifdef GL_PERSPECTIVE
         ov[k] = tc->ax[k][q] * xv + tc->ay[k][q] * y - tc->dx[k][q];
@@ -375,7 +392,7 @@ typedef struct {
 } PixelCounts;
 
 /* Sorts and composites (or, in two-phase mode, counts or stores) the
-   samples of pixel (pi, pj), tile-local work-item lid. */
+   samples of pixel (pi, pj), tile-local pixel lid. */
 GL_INLINE PixelCounts finish_pixel(const uint lid, const int pi, const int pj, __local const uint* lcnt,
                                    const TileFrame tf, const CompositeArgs* args, __global float* rgba,
                                    __global float* zbuf, __global float* nbuf, __global uint* sample_counts,
@@ -471,7 +488,6 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
   __local uint slot;
   __local uint l_hits, l_nonempty, l_need;
   const uint lid = get_local_id(0);
-  const int lx = (int)(lid % GL_TILE), ly = (int)(lid / GL_TILE);
   const CompositeArgs args = composite_args(fr, t_center, pix_per_unit, faces, nodes, tf_color, tf_opacity,
                                             wall_colors, knots, knot_grid);
   TileFrame tf;
@@ -494,7 +510,6 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
     const int tx = (int)(tile % (uint)fr.tiles_x), ty = (int)(tile / (uint)fr.tiles_x);
     tf.tile_sx = tx * TS;
     tf.tile_sy = ty * TS;
-    const int pi = tx * GL_TILE + lx, pj = ty * GL_TILE + ly;
     const uint nf = counts[tile], first = offsets[tile];
     work += nf;
 
@@ -505,16 +520,18 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
       stage_chunk(&tc, &fc, lid, chunk, first + base, refs, faces, nodes, fr, tf);
       barrier(CLK_LOCAL_MEM_FENCE);
 #ifndef GL_EXPERIMENT_NO_SCAN
-      for (uint q = lid; q < 2 * chunk; q += L_SIZE) scan_triangle(&tc, (int)q, lcnt, fr, tf);
+      GL_SHARE_LOOP(q, 2 * chunk) scan_triangle(&tc, (int)q, lcnt, fr, tf);
 #endif
       prefetch_ahead(lid, first, base, nf, refs, faces, nodes);
     }
     barrier(CLK_LOCAL_MEM_FENCE);
 
     /* Compositing: one work-item per pixel; the pixel is the mean of its samples. */
-    if (pi < fr.width && pj < fr.height) {
+    GL_SHARE_LOOP(l, L_SIZE) {
+      const int pi = tx * GL_TILE + (int)(l % GL_TILE), pj = ty * GL_TILE + (int)(l / GL_TILE);
+      if (!(pi < fr.width && pj < fr.height)) continue;
       const PixelCounts pc =
-          finish_pixel(lid, pi, pj, lcnt, tf, &args, rgba, zbuf, nbuf, sample_counts, sample_offsets, store,
+          finish_pixel(l, pi, pj, lcnt, tf, &args, rgba, zbuf, nbuf, sample_counts, sample_offsets, store,
                        store_cursor);
       /* GL_GROUP_ADD: the instructions after the locked adds of every pixel
          held ~7 % of this kernel's samples (perf, bluntfin_anchor); this
