@@ -267,28 +267,27 @@ GL_INLINE void prefetch_ahead(const uint lid, const uint first_ref, const uint b
 #endif
 }
 
-/* The crossing of cached triangle q by the ray of tile sample (sx, sy), from
-   its three edge values o (all positive: inside, oriented). */
-GL_INLINE Hit crossing(__local const TriCache* tc, const int q, const real o[3], const int sx, const real y,
-                       const GlFrame fr, const TileFrame tf) {
-  /* o[1] is opposite vertex a, o[2] opposite b, o[0] opposite c. */
-  const real inv = (real)1 / (o[0] + o[1] + o[2]);
-  const real ba = o[1] * inv, bb = o[2] * inv, bc = o[0] * inv;
-  Hit h;
-  h.s = ba * tc->vs[0][q] + bb * tc->vs[1][q] + bc * tc->vs[2][q];
+/* The crossings of cached triangle q by the rays of eight tile samples of a
+   row (x: their x, as the perspective camera takes it; y: the row's), from
+   their oriented edge values o (a crossing's are all positive): each lane
+   computes what one scalar crossing would, in the same order. */
+GL_INLINE void crossings8(__local const TriCache* tc, const int q, const real8 o0, const real8 o1,
+                          const real8 o2, const real8 sum, const real8 x, const real y, const GlFrame fr,
+                          real8* t, real8* sv) {
+  /* o1 is opposite vertex a, o2 opposite b, o0 opposite c. */
+  const real8 inv = (real8)(1) / sum;
+  const real8 ba = o1 * inv, bb = o2 * inv, bc = o0 * inv;
+  *sv = ba * tc->vs[0][q] + bb * tc->vs[1][q] + bc * tc->vs[2][q];
 #ifdef GL_PERSPECTIVE
-  const real x = (gl_sample_x(tf.tile_sx + sx, GL_SPP_SIDE)) / (real)fr.width - (real)0.5;
-  const real Px = ba * tc->vx[0][q] + bb * tc->vx[1][q] + bc * tc->vx[2][q];
-  const real Py = ba * tc->vy[0][q] + bb * tc->vy[1][q] + bc * tc->vy[2][q];
-  const real Pz = ba * tc->vz[0][q] + bb * tc->vz[1][q] + bc * tc->vz[2][q];
-  const real ddx = x * (real)fr.persp_w, ddy = y * (real)fr.persp_h;
-  h.t = (Px * ddx + Py * ddy - Pz) / sqrt(ddx * ddx + ddy * ddy + (real)1);
+  const real8 Px = ba * tc->vx[0][q] + bb * tc->vx[1][q] + bc * tc->vx[2][q];
+  const real8 Py = ba * tc->vy[0][q] + bb * tc->vy[1][q] + bc * tc->vy[2][q];
+  const real8 Pz = ba * tc->vz[0][q] + bb * tc->vz[1][q] + bc * tc->vz[2][q];
+  const real8 ddx = x * (real)fr.persp_w;
+  const real ddy = y * (real)fr.persp_h;
+  *t = (Px * ddx + Py * ddy - Pz) / sqrt(ddx * ddx + ddy * ddy + (real)1);
 #else
-  h.t = ba * tc->vz[0][q] + bb * tc->vz[1][q] + bc * tc->vz[2][q];
+  *t = ba * tc->vz[0][q] + bb * tc->vz[1][q] + bc * tc->vz[2][q];
 #endif
-  h.key = tc->key[q];
-  h.meta = tc->meta[q];
-  return h;
 }
 
 /* Scans cached triangle q over the samples of its span, eight samples of a
@@ -338,15 +337,21 @@ GL_INLINE void scan_triangle(__local const TriCache* tc, const int q, __local ui
       back = (intr8)(0);
 #endif
       const intr8 valid = convert_intr8(sxv <= (int8)(x1));
-      const intr8 hit = (front | back) & valid;
+      intr8 hit = (front | back) & valid;
       if (!any(hit)) continue;
-      real o0[8], o1[8], o2[8];
-      intr fr8[8], hv[8];
-      vstore8(ov[0], 0, o0);
-      vstore8(ov[1], 0, o1);
-      vstore8(ov[2], 0, o2);
-      vstore8(front, 0, fr8);
+      /* Oriented: a back face's edge values negated (exact). */
+      const real8 o0 = select(-ov[0], ov[0], front), o1 = select(-ov[1], ov[1], front),
+                  o2 = select(-ov[2], ov[2], front);
+      const real8 sum = o0 + o1 + o2;
+      hit &= sum > (real8)(0);
+      real8 tv, sv;
+      crossings8(tc, q, o0, o1, o2, sum, xv, y, fr, &tv, &sv);
+      real t8[8], s8[8];
+      intr hv[8];
+      vstore8(tv, 0, t8);
+      vstore8(sv, 0, s8);
       vstore8(hit, 0, hv);
+      const gl_u32 key = tc->key[q], meta = tc->meta[q];
       for (int l = 0; l < 8; ++l) {
         if (!hv[l]) continue;
         const int sx = sx8 + l;
@@ -354,14 +359,11 @@ GL_INLINE void scan_triangle(__local const TriCache* tc, const int q, __local ui
         lcnt[0] += 1;
         continue;
 #endif
-        real o[3] = {o0[l], o1[l], o2[l]};
-        if (!fr8[l]) {
-          o[0] = -o[0];
-          o[1] = -o[1];
-          o[2] = -o[2];
-        }
-        if (!(o[0] + o[1] + o[2] > 0)) continue;
-        const Hit h = crossing(tc, q, o, sx, y, fr, tf);
+        Hit h;
+        h.t = t8[l];
+        h.s = s8[l];
+        h.key = key;
+        h.meta = meta;
         /* The local sample index keeps a pixel's samples together. */
         const int px = sx / GL_SPP_SIDE, py = sy / GL_SPP_SIDE;
         const int ls = (py * GL_TILE + px) * SPP + (sy % GL_SPP_SIDE) * GL_SPP_SIDE + (sx % GL_SPP_SIDE);
