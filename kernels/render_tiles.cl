@@ -4,8 +4,9 @@
    screen-space edge setup and its sample span inside the tile are computed
    once per face per tile (the face/edge/span cache); then every cached
    triangle is scanned over the samples of its span, and each crossing goes
-   to its sample's intersection list. Finally one work-item per pixel sorts
-   its samples' lists by SPEC 6's total order and composites them.
+   to its sample's intersection list. Finally each pixel's samples' lists are
+   sorted by SPEC 6's total order and composited (the scans and the pixels
+   are loops the work-group shares: GL_SHARE_LOOP).
 
    Build options: GL_TILE (tile side), GL_SPP_SIDE (sqrt of samples per
    pixel), GL_CHUNK (faces staged at once), GL_PERSPECTIVE, GL_DOUBLE,
@@ -321,7 +322,7 @@ GL_INLINE void scan_triangle(__local const TriCache* tc, const int q, __local ui
 #endif
       real8 ov[3];
       intr8 front = (intr8)(-1), back = (intr8)(-1);
-#pragma unroll
+#pragma unroll /* else PoCL kept ov[] on the stack and tested the tie bits with bt */
       for (int k = 0; k < 3; ++k) {
 #ifdef GL_PERSPECTIVE
         ov[k] = tc->ax[k][q] * xv + tc->ay[k][q] * y - tc->dx[k][q];
@@ -528,7 +529,7 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
     }
     barrier(CLK_LOCAL_MEM_FENCE);
 
-    /* Compositing: one work-item per pixel; the pixel is the mean of its samples. */
+    /* Compositing, a pixel per iteration (GL_SHARE_LOOP); the pixel is the mean of its samples. */
     GL_SHARE_LOOP(l, L_SIZE) {
       const int pi = tx * GL_TILE + (int)(l % GL_TILE), pj = ty * GL_TILE + (int)(l / GL_TILE);
       if (!(pi < fr.width && pj < fr.height)) continue;
@@ -537,8 +538,8 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
                        store_cursor);
       /* GL_GROUP_ADD: the instructions after the locked adds of every pixel
          held ~7 % of this kernel's samples (perf, bluntfin_anchor); this
-         loop over work-items holds the walk's loops, so it is never
-         vectorized across them. */
+         loop holds the walk's loops, so it is never vectorized across
+         pixels. */
       GL_GROUP_ADD(&l_hits, pc.hits);
       GL_GROUP_ADD(&l_nonempty, pc.nonempty);
       if (pc.need) atomic_max(&l_need, pc.need);
