@@ -248,11 +248,14 @@ GL_INLINE void stage_chunk(__local TriCache* tc, __local FaceChunk* fc, const ui
 #endif
 
 /* Prefetches ahead of the staging, a few addresses per work-item, issued
-   between its scans so that the misses overlap the scans' arithmetic
-   instead of stalling the staging loops (in front-to-back order a tile's
-   faces, and their nodes, lie all over memory: at depth ~200 staging them
-   is a fifth of the render). The face records of the chunk after next, and
-   the nodes of the next chunk, whose records the step before prefetched. */
+   after the chunk's scans (between them, where each work-item scans its own
+   triangles) so that the misses overlap other work instead of stalling the
+   staging loops (in front-to-back order a tile's faces, and their nodes,
+   lie all over memory: at depth ~200 staging them is a fifth of the
+   render). The face records of the chunk after next, and the nodes of the
+   next chunk, whose records the step before prefetched. With GL_SHARE_LOOP's
+   one scan loop they still paid: 192^3 render 1018 / 1094 / 1116 ms against
+   1098 / 1116 / 1177 without (GL_EXPERIMENT_NO_PREFETCH). */
 GL_INLINE void prefetch_ahead(const uint lid, const uint first_ref, const uint base, const uint nf,
                               __global const uint* refs, __global const GlFace* faces, __global const real* nodes) {
 #ifndef GL_EXPERIMENT_NO_PREFETCH
