@@ -6,7 +6,8 @@
 # (`gridlight render --stats-json`: grid set-up, tiles re-rendered, peak
 # memory) and the median of REPEAT warm frames (`gridlight bench`: each
 # phase), then ns per intersection, set-up ns per face, view sort ns per face
-# in the image, bytes per face and per node. Writes
+# in the image, bytes per face and per node; the 192^3 shell also at 1024^2
+# and 2048^2 (depth against crossings per face reference). Writes
 # bench/results/scaling-<host>.md, .json and a log-log plot of each phase's
 # time against cells, .svg.
 #   bench/run_scaling.sh [BUILD_DIR] [N ...]     (default N: 32 64 128 192 256 464)
@@ -85,14 +86,45 @@ for n in $sizes; do
   measure "shell$n" "$work/shell$n.json" "$work/shell$n.xyz" "$work/shell$n.f" "$fmt"
 done
 
+# The 192^3 shell at larger images (when 192 is among the sizes): the same
+# depth complexity with more crossings per face reference, to tell a cost
+# per crossing that grows with depth from a cost per reference (at 512x512 a
+# 192^3 face is smaller than a pixel). Render time: the faster of two
+# `gridlight render --stats-json` runs (the kernels are cached by then).
+res_rows="$work/rows_resolution.jsonl"
+: > "$res_rows"
+if [[ " $sizes " == *" 192 "* ]]; then
+  for px in 1024 2048; do
+    for k in 1 2; do
+      "$gl" render "$work/shell192.json" -o "$work/shell192_$px.png" --set image.width=$px --set image.height=$px \
+        --stats-json "$work/shell192_${px}_$k.stats.json" > "$work/shell192_$px.log" 2>&1 ||
+        echo "run_scaling: shell192 at ${px}x$px failed: $(tail -1 "$work/shell192_$px.log")" >&2
+    done
+    python3 - "$px" "$work/shell192_${px}_1.stats.json" "$work/shell192_${px}_2.stats.json" >> "$res_rows" <<'PY' || true
+import json, sys
+px = int(sys.argv[1])
+runs = [json.load(open(p)) for p in sys.argv[2:]]
+s = runs[-1]
+render = min(r["time_ms"]["render"] for r in runs)
+print(json.dumps({"name": "shell192", "image": px, "depth_complexity": s["depth_complexity"],
+                  "intersections": s["intersections"], "references": s["face_references"],
+                  "render_ms": render, "ns_per_intersection": 1e6 * render / max(1, s["intersections"]),
+                  "tiles_rerendered": s["tiles_rerendered"]}))
+PY
+  done
+  echo "run_scaling: shell192 at 1024 and 2048 done" >&2
+fi
+
 cpu="$(lscpu | sed -n 's/^Model name:[ ]*//p' | head -1)"
 device="$("$gl" devices | head -2 | tr '\n' ' ' | sed 's/  */ /g')"
 commit="$(git -C "$here" rev-parse --short HEAD 2>/dev/null || echo unknown)"
-python3 - "$rows" "$out" "$cpu, $(nproc) cores, $(free -g | awk '/^Mem:/ {print $2}') GiB" "$device" "$commit" "$repeat" <<'PY'
+python3 - "$rows" "$out" "$cpu, $(nproc) cores, $(free -g | awk '/^Mem:/ {print $2}') GiB" "$device" "$commit" "$repeat" "$res_rows" <<'PY'
 import json, math, sys, datetime
-rows_path, out, machine, device, commit, repeat = sys.argv[1:7]
+rows_path, out, machine, device, commit, repeat, res_path = sys.argv[1:8]
 rows = [json.loads(l) for l in open(rows_path) if l.strip()]
-json.dump({"machine": machine, "device": device, "commit": commit, "rows": rows}, open(out + ".json", "w"), indent=1)
+res_rows = [json.loads(l) for l in open(res_path) if l.strip()]
+json.dump({"machine": machine, "device": device, "commit": commit, "rows": rows, "resolution_rows": res_rows},
+          open(out + ".json", "w"), indent=1)
 f = lambda v, d=1: "n/a" if v is None else f"{v:.{d}f}"
 # Peak memory per face beyond the process's fixed part (the OpenCL runtime,
 # kernels), taken as the blunt fin's: what a larger grid adds per face.
@@ -123,6 +155,16 @@ with open(out + ".md", "w") as md:
         md.write("| grid | batches | batch set-up ms | merge and composite ms | view change ms | most tiles re-rendered in a view change |\n|---|---|---|---|---|---|\n")
         for r in batched:
             md.write(f"| {r['name']} | {r['batches']} | {f(r['batch_setup_ms'],0)} | {f(r['merge_ms'],0)} | {r['view_change_ms']:.0f} | {r['view_change_rerendered_max']} |\n")
+    if res_rows:
+        md.write("\nDepth complexity against crossings per face reference: the 192³ shell at larger images (render: the faster of two "
+                 "`gridlight render` runs; at 512x512 the median of the warm frames above), beside the blunt fin.\n\n")
+        md.write("| grid | image | depth complexity | crossings per reference | render ms | ns per intersection | ratio to the blunt fin's | tiles re-rendered |\n|---|---|---|---|---|---|---|---|\n")
+        shell192 = next((r for r in rows if r["name"] == "shell192" and "error" not in r), None)
+        series = ([dict(base, image=512)] if base else []) + ([dict(shell192, image=512)] if shell192 else []) + res_rows
+        for r in series:
+            ratio = "n/a" if base is None else f"{r['ns_per_intersection'] / base['ns_per_intersection']:.2f}"
+            md.write(f"| {r['name']} | {r['image']}x{r['image']} | {r['depth_complexity']:.0f} | {r['intersections'] / max(1, r['references']):.2f} | "
+                     f"{r['render_ms']:.0f} | {r['ns_per_intersection']:.1f} | {ratio} | {r['tiles_rerendered']} |\n")
     md.write(f"\nPlot: [scaling-{out.split('scaling-')[-1]}.svg](scaling-{out.split('scaling-')[-1]}.svg) (time per phase against faces, log-log).\n")
 
 # Log-log plot of each phase against faces, hand-written SVG (no plotting library needed).
