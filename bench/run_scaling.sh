@@ -86,27 +86,29 @@ for n in $sizes; do
   measure "shell$n" "$work/shell$n.json" "$work/shell$n.xyz" "$work/shell$n.f" "$fmt"
 done
 
-# The 192^3 shell at larger images (when 192 is among the sizes): the same
-# depth complexity with more crossings per face reference, to tell a cost
-# per crossing that grows with depth from a cost per reference (at 512x512 a
-# 192^3 face is smaller than a pixel). Render time: the faster of two
-# `gridlight render --stats-json` runs (the kernels are cached by then).
+# The 192^3 shell at 512^2, 1024^2 and 2048^2 beside the blunt fin (when 192
+# is among the sizes): the same depth complexity with more crossings per face
+# reference, to tell a cost per crossing that grows with depth from a cost
+# per reference (at 512x512 a 192^3 face is smaller than a pixel). Render
+# time: the faster of two `gridlight render --stats-json` runs of each.
 res_rows="$work/rows_resolution.jsonl"
 : > "$res_rows"
 if [[ " $sizes " == *" 192 "* ]]; then
-  for px in 1024 2048; do
+  for run in "bluntfin_anchor $here/../shared/scenes/bluntfin_anchor.json 512" "shell192 $work/shell192.json 512" \
+             "shell192 $work/shell192.json 1024" "shell192 $work/shell192.json 2048"; do
+    read -r name scene px <<< "$run"
     for k in 1 2; do
-      "$gl" render "$work/shell192.json" -o "$work/shell192_$px.png" --set image.width=$px --set image.height=$px \
-        --stats-json "$work/shell192_${px}_$k.stats.json" > "$work/shell192_$px.log" 2>&1 ||
-        echo "run_scaling: shell192 at ${px}x$px failed: $(tail -1 "$work/shell192_$px.log")" >&2
+      "$gl" render "$scene" -o "$work/${name}_$px.png" --set image.width=$px --set image.height=$px \
+        --stats-json "$work/${name}_${px}_$k.stats.json" > "$work/${name}_$px.log" 2>&1 ||
+        echo "run_scaling: $name at ${px}x$px failed: $(tail -1 "$work/${name}_$px.log")" >&2
     done
-    python3 - "$px" "$work/shell192_${px}_1.stats.json" "$work/shell192_${px}_2.stats.json" >> "$res_rows" <<'PY' || true
+    python3 - "$name" "$px" "$work/${name}_${px}_1.stats.json" "$work/${name}_${px}_2.stats.json" >> "$res_rows" <<'PY' || true
 import json, sys
-px = int(sys.argv[1])
-runs = [json.load(open(p)) for p in sys.argv[2:]]
+name, px = sys.argv[1], int(sys.argv[2])
+runs = [json.load(open(p)) for p in sys.argv[3:]]
 s = runs[-1]
 render = min(r["time_ms"]["render"] for r in runs)
-print(json.dumps({"name": "shell192", "image": px, "depth_complexity": s["depth_complexity"],
+print(json.dumps({"name": name, "image": px, "depth_complexity": s["depth_complexity"],
                   "intersections": s["intersections"], "references": s["face_references"],
                   "render_ms": render, "ns_per_intersection": 1e6 * render / max(1, s["intersections"]),
                   "tiles_rerendered": s["tiles_rerendered"]}))
@@ -156,13 +158,12 @@ with open(out + ".md", "w") as md:
         for r in batched:
             md.write(f"| {r['name']} | {r['batches']} | {f(r['batch_setup_ms'],0)} | {f(r['merge_ms'],0)} | {r['view_change_ms']:.0f} | {r['view_change_rerendered_max']} |\n")
     if res_rows:
-        md.write("\nDepth complexity against crossings per face reference: the 192³ shell at larger images (render: the faster of two "
-                 "`gridlight render` runs; at 512x512 the median of the warm frames above), beside the blunt fin.\n\n")
+        md.write("\nDepth complexity against crossings per face reference: the 192³ shell at larger images beside the blunt fin "
+                 "(render: the faster of two `gridlight render` runs each, one after another).\n\n")
         md.write("| grid | image | depth complexity | crossings per reference | render ms | ns per intersection | ratio to the blunt fin's | tiles re-rendered |\n|---|---|---|---|---|---|---|---|\n")
-        shell192 = next((r for r in rows if r["name"] == "shell192" and "error" not in r), None)
-        series = ([dict(base, image=512)] if base else []) + ([dict(shell192, image=512)] if shell192 else []) + res_rows
-        for r in series:
-            ratio = "n/a" if base is None else f"{r['ns_per_intersection'] / base['ns_per_intersection']:.2f}"
+        rbase = next((r for r in res_rows if r["name"] == "bluntfin_anchor"), None)
+        for r in res_rows:
+            ratio = "n/a" if rbase is None else f"{r['ns_per_intersection'] / rbase['ns_per_intersection']:.2f}"
             md.write(f"| {r['name']} | {r['image']}x{r['image']} | {r['depth_complexity']:.0f} | {r['intersections'] / max(1, r['references']):.2f} | "
                      f"{r['render_ms']:.0f} | {r['ns_per_intersection']:.1f} | {ratio} | {r['tiles_rerendered']} |\n")
     md.write(f"\nPlot: [scaling-{out.split('scaling-')[-1]}.svg](scaling-{out.split('scaling-')[-1]}.svg) (time per phase against faces, log-log).\n")
