@@ -94,9 +94,12 @@ done
 res_rows="$work/rows_resolution.jsonl"
 : > "$res_rows"
 if [[ " $sizes " == *" 192 "* ]]; then
-  for run in "bluntfin_anchor $here/../shared/scenes/bluntfin_anchor.json 512" "shell192 $work/shell192.json 512" \
-             "shell192 $work/shell192.json 1024" "shell192 $work/shell192.json 2048"; do
-    read -r name scene px <<< "$run"
+  res_names=(bluntfin_anchor shell192 shell192 shell192)
+  res_scenes=("$here/../shared/scenes/bluntfin_anchor.json" "$work/shell192.json" "$work/shell192.json" "$work/shell192.json")
+  res_px=(512 512 1024 2048)
+  for i in "${!res_names[@]}"; do
+    name="${res_names[$i]}" scene="${res_scenes[$i]}" px="${res_px[$i]}"
+    rm -f "$work/${name}_${px}_1.stats.json" "$work/${name}_${px}_2.stats.json"  # no stale figures if a run fails
     for k in 1 2; do
       "$gl" render "$scene" -o "$work/${name}_$px.png" --set image.width=$px --set image.height=$px \
         --stats-json "$work/${name}_${px}_$k.stats.json" > "$work/${name}_$px.log" 2>&1 ||
@@ -114,7 +117,7 @@ print(json.dumps({"name": name, "image": px, "depth_complexity": s["depth_comple
                   "tiles_rerendered": s["tiles_rerendered"]}))
 PY
   done
-  echo "run_scaling: shell192 at 1024 and 2048 done" >&2
+  echo "run_scaling: shell192 at 512, 1024 and 2048 done" >&2
 fi
 
 cpu="$(lscpu | sed -n 's/^Model name:[ ]*//p' | head -1)"
@@ -158,7 +161,7 @@ with open(out + ".md", "w") as md:
         for r in batched:
             md.write(f"| {r['name']} | {r['batches']} | {f(r['batch_setup_ms'],0)} | {f(r['merge_ms'],0)} | {r['view_change_ms']:.0f} | {r['view_change_rerendered_max']} |\n")
     if res_rows:
-        md.write("\nDepth complexity against crossings per face reference: the 192³ shell at larger images beside the blunt fin "
+        md.write("\nDepth complexity against crossings per face reference: the 192³ shell at 512², 1024² and 2048² beside the blunt fin "
                  "(render: the faster of two `gridlight render` runs each, one after another).\n\n")
         md.write("| grid | image | depth complexity | crossings per reference | render ms | ns per intersection | ratio to the blunt fin's | tiles re-rendered |\n|---|---|---|---|---|---|---|---|\n")
         rbase = next((r for r in res_rows if r["name"] == "bluntfin_anchor"), None)
