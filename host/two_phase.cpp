@@ -34,7 +34,8 @@ uint64_t KeptLists<Real>::hit_bytes() {
 template <class Real>
 void KeptLists<Real>::set_view(size_t samples, int spp_side, const std::string& geometry) {
   kept_ = false;
-  const std::string options = "-DGL_SPP_SIDE=" + std::to_string(spp_side) + geometry;
+  // The re-composite runs a work-group's pixels in one loop where its work-items run one after another.
+  const std::string options = "-DGL_SPP_SIDE=" + std::to_string(spp_side) + geometry + serial_work_groups_option(q_.info());
   if (options != options_) {
     composite_ = cl::Kernel();
     options_ = options;

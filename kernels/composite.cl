@@ -6,7 +6,8 @@
    bit-identical to a full render with the same transfer function.
    GL_KNOWN_SHADE: the lists were merged from batches (merge_lists.cl) and
    `shade` holds each sample's first wall's shade; faces and nodes are unused.
-   Build options: GL_SPP_SIDE, GL_PERSPECTIVE, GL_DOUBLE, GL_KNOWN_SHADE. */
+   Build options: GL_SPP_SIDE, GL_PERSPECTIVE, GL_DOUBLE, GL_KNOWN_SHADE,
+   GL_SERIAL_WORK_GROUPS (shared/view.h). */
 #include "shared/frame.h"
 #include "shared/hit.h"
 #include "shared/real.h"
@@ -22,21 +23,33 @@ __kernel void composite_lists(__global const Hit* store, __global const uint* of
                               __constant const float* wall_colors, __global float* rgba, __global float* zbuf,
                               __global float* nbuf, __global const float* knots, __global const int* knot_grid,
                               __global const real* shade) {
-  const size_t pix = get_global_id(0);
-  if (pix >= (size_t)fr.width * fr.height) return;
-  const int pi = (int)(pix % (size_t)fr.width), pj = (int)(pix / (size_t)fr.width);
   CompositeArgs args = composite_args(fr, t_center, pix_per_unit, faces, nodes, tf_color, tf_opacity,
                                             wall_colors, knots, knot_grid);
-  real acc[4] = {0, 0, 0, 0};
-  real zmin = INFINITY, ncross = 0;
-  for (int sm = 0; sm < SPP; ++sm) {
-    const size_t gs = gl_sample_index(pi, pj, sm, GL_SPP_SIDE, fr);
-    const real X = gl_sample_x(pi * GL_SPP_SIDE + sm % GL_SPP_SIDE, GL_SPP_SIDE);
-    const real Yup = gl_sample_y(pj * GL_SPP_SIDE + sm / GL_SPP_SIDE, GL_SPP_SIDE, fr);
-#ifdef GL_KNOWN_SHADE
-    args.known_shade = shade[gs];
+  const size_t n_pix = (size_t)fr.width * fr.height;
+#ifdef GL_SERIAL_WORK_GROUPS
+  /* Where a work-group's work-items run one after another (PoCL's CPU
+     devices), the first composites the group's pixels in one plain loop, in
+     a region of its own after a barrier: TF-only re-composites ran ~8 %
+     faster so (bench/README.md, ninth round; without the barrier ~4 %). */
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (get_local_id(0) != 0) return;
+  const size_t first = get_group_id(0) * get_local_size(0), end = min(first + get_local_size(0), n_pix);
+#else
+  const size_t first = get_global_id(0), end = min(first + 1, n_pix);
 #endif
-    pixel_add(acc, &zmin, &ncross, composite_sample(store + offsets[gs], (int)counts[gs], &args, X, Yup));
+  for (size_t pix = first; pix < end; ++pix) {
+    const int pi = (int)(pix % (size_t)fr.width), pj = (int)(pix / (size_t)fr.width);
+    real acc[4] = {0, 0, 0, 0};
+    real zmin = INFINITY, ncross = 0;
+    for (int sm = 0; sm < SPP; ++sm) {
+      const size_t gs = gl_sample_index(pi, pj, sm, GL_SPP_SIDE, fr);
+      const real X = gl_sample_x(pi * GL_SPP_SIDE + sm % GL_SPP_SIDE, GL_SPP_SIDE);
+      const real Yup = gl_sample_y(pj * GL_SPP_SIDE + sm / GL_SPP_SIDE, GL_SPP_SIDE, fr);
+#ifdef GL_KNOWN_SHADE
+      args.known_shade = shade[gs];
+#endif
+      pixel_add(acc, &zmin, &ncross, composite_sample(store + offsets[gs], (int)counts[gs], &args, X, Yup));
+    }
+    pixel_write(rgba, zbuf, nbuf, pix, acc, zmin, ncross, t_center, SPP);
   }
-  pixel_write(rgba, zbuf, nbuf, pix, acc, zmin, ncross, t_center, SPP);
 }
