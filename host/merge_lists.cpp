@@ -11,8 +11,7 @@ namespace gridlight {
 template <class Real>
 void MergedLists<Real>::set_view(size_t samples, int spp_side, const std::string& geometry) {
   kept_ = false;
-  // The re-composite runs a work-group's pixels in one loop where its work-items run one after another.
-  const std::string options = "-DGL_SPP_SIDE=" + std::to_string(spp_side) + geometry + serial_work_groups_option(q_.info());
+  const std::string options = composite_options(q_.info(), spp_side, geometry);
   if (options != options_) {
     merge_ = composite_ = cl::Kernel();
     options_ = options;

@@ -26,6 +26,10 @@ DeviceError lists_too_large(const DeviceInfo& info, const std::string& what, uin
   return DeviceError(m.str());
 }
 
+std::string composite_options(const DeviceInfo& info, int spp_side, const std::string& geometry_options) {
+  return "-DGL_SPP_SIDE=" + std::to_string(spp_side) + geometry_options + serial_work_groups_option(info);
+}
+
 template <class Real>
 uint64_t KeptLists<Real>::hit_bytes() {
   return std::is_same<Real, double>::value ? sizeof(GlHitD) : sizeof(GlHitF);
@@ -34,8 +38,7 @@ uint64_t KeptLists<Real>::hit_bytes() {
 template <class Real>
 void KeptLists<Real>::set_view(size_t samples, int spp_side, const std::string& geometry) {
   kept_ = false;
-  // The re-composite runs a work-group's pixels in one loop where its work-items run one after another.
-  const std::string options = "-DGL_SPP_SIDE=" + std::to_string(spp_side) + geometry + serial_work_groups_option(q_.info());
+  const std::string options = composite_options(q_.info(), spp_side, geometry);
   if (options != options_) {
     composite_ = cl::Kernel();
     options_ = options;

@@ -20,6 +20,12 @@ bool lists_fit(const DeviceInfo& info, uint64_t hits, uint64_t hit_bytes);
 // of ..."), their crossings and size.
 DeviceError lists_too_large(const DeviceInfo& info, const std::string& what, uint64_t hits, uint64_t hit_bytes);
 
+// Build options of the re-composite kernel (composite.cl) and of the merge
+// kernels beside it: samples per pixel, the geometry's options, and the
+// serial option where a work-group's work-items run one after another (the
+// re-composite then runs a group's pixels in one loop).
+std::string composite_options(const DeviceInfo& info, int spp_side, const std::string& geometry_options);
+
 template <class Real>
 class KeptLists {
  public:

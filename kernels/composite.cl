@@ -27,17 +27,13 @@ __kernel void composite_lists(__global const Hit* store, __global const uint* of
                                             wall_colors, knots, knot_grid);
   const size_t n_pix = (size_t)fr.width * fr.height;
 #ifdef GL_SERIAL_WORK_GROUPS
-  /* Where a work-group's work-items run one after another (PoCL's CPU
-     devices), the first composites the group's pixels in one plain loop, in
-     a region of its own after a barrier: TF-only re-composites ran ~8 %
-     faster so (bench/README.md, ninth round; without the barrier ~4 %). */
+  /* the group's pixels then run in a region of their own: with this
+     barrier the one loop gained ~8 %, without it ~4 % (bench/README.md) */
   barrier(CLK_LOCAL_MEM_FENCE);
-  if (get_local_id(0) != 0) return;
-  const size_t first = get_group_id(0) * get_local_size(0), end = min(first + get_local_size(0), n_pix);
-#else
-  const size_t first = get_global_id(0), end = min(first + 1, n_pix);
 #endif
-  for (size_t pix = first; pix < end; ++pix) {
+  GL_SHARE_LOOP(l, get_local_size(0), get_local_id(0), get_local_size(0)) {
+    const size_t pix = get_group_id(0) * get_local_size(0) + l;
+    if (pix >= n_pix) break;
     const int pi = (int)(pix % (size_t)fr.width), pj = (int)(pix / (size_t)fr.width);
     real acc[4] = {0, 0, 0, 0};
     real zmin = INFINITY, ncross = 0;

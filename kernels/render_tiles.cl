@@ -221,22 +221,6 @@ GL_INLINE void stage_chunk(__local TriCache* tc, __local FaceChunk* fc, const ui
     for (int i = 0; i < 8; ++i) setup_tri(tc, (int)q8 + i, fc, fr, tf.tile_sx, tf.tile_sy);
 }
 
-/* for (uint v = 0; v < n; ++v), its iterations shared by the work-group's
-   work-items. Where they run one after another (GL_SERIAL_WORK_GROUPS:
-   PoCL's CPU devices, which turn the work-items into a loop) the first runs
-   them all in one plain loop: the scan of a chunk's triangles and the
-   pixels' compositing ran 3-5 % faster so than as PoCL's loop over
-   work-items (bench/README.md, ninth round). Elsewhere work-item lid runs
-   lid, lid + L_SIZE, ... Either way the iterations run in ascending order
-   within a work-item, and each tile's lists are sorted before use. */
-#ifdef GL_SERIAL_WORK_GROUPS
-#define GL_SHARE_LOOP(v, n) \
-  if (lid == 0)             \
-    for (uint v = 0; v < (uint)(n); ++v)
-#else
-#define GL_SHARE_LOOP(v, n) for (uint v = lid; v < (uint)(n); v += L_SIZE)
-#endif
-
 /* A hint that the cache line at p will be read soon: on PoCL's CPU devices
    (where the host sets GL_SERIAL_WORK_GROUPS) the compiler's prefetch
    instruction, elsewhere OpenCL's own (whose pointer must be to a built-in
@@ -526,14 +510,15 @@ void render_tiles(__global const GlFace* faces, __global const real* nodes, cons
       stage_chunk(&tc, &fc, lid, chunk, first + base, refs, faces, nodes, fr, tf);
       barrier(CLK_LOCAL_MEM_FENCE);
 #ifndef GL_EXPERIMENT_NO_SCAN
-      GL_SHARE_LOOP(q, 2 * chunk) scan_triangle(&tc, (int)q, lcnt, fr, tf);
+      /* shared/view.h; the lists are sorted before use, so the order crossings arrive in does not matter */
+      GL_SHARE_LOOP(q, 2 * chunk, lid, L_SIZE) scan_triangle(&tc, (int)q, lcnt, fr, tf);
 #endif
       prefetch_ahead(lid, first, base, nf, refs, faces, nodes);
     }
     barrier(CLK_LOCAL_MEM_FENCE);
 
     /* Compositing, a pixel per iteration (GL_SHARE_LOOP); the pixel is the mean of its samples. */
-    GL_SHARE_LOOP(l, L_SIZE) {
+    GL_SHARE_LOOP(l, L_SIZE, lid, L_SIZE) {
       const int pi = tx * GL_TILE + (int)(l % GL_TILE), pj = ty * GL_TILE + (int)(l / GL_TILE);
       if (!(pi < fr.width && pj < fr.height)) continue;
       const PixelCounts pc =

@@ -86,6 +86,23 @@ GL_SHARED gl_u32 gl_count_chunks(const gl_u32 n) { return (n + GL_COUNT_CHUNK - 
 #define GL_GROUP_ADD(p, v) ((void)atomic_add(p, v))
 #endif
 
+/* for (uint v = 0; v < n; ++v), its iterations shared by the work-group's
+   `size` work-items, `lid` this one. Where they run one after another
+   (GL_SERIAL_WORK_GROUPS: PoCL's CPU devices, which turn the work-items into
+   a loop) the first runs them all in one plain loop: the tile kernel's scans
+   and pixels and the re-composite's pixels ran 3-10 % faster so than as
+   PoCL's loop over work-items (bench/README.md, ninth round). Elsewhere
+   work-item lid runs lid, lid + size, ... Either way a work-item runs its
+   iterations in ascending order. A statement prefix only (an if, in the
+   serial form). */
+#ifdef GL_SERIAL_WORK_GROUPS
+#define GL_SHARE_LOOP(v, n, lid, size) \
+  if ((lid) == 0)                      \
+    for (uint v = 0; v < (uint)(n); ++v)
+#else
+#define GL_SHARE_LOOP(v, n, lid, size) for (uint v = (lid); v < (uint)(n); v += (uint)(size))
+#endif
+
 /* Sample centres in image-plane pixels. */
 GL_SHARED real gl_sample_x(const int gsx, const int q) { return ((real)gsx + (real)0.5) / (real)q; }
 GL_SHARED real gl_sample_y(const int gsy, const int q, const GlFrame fr) {
